@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(jamlab VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the main job is a simulation, not a debug session.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Determinism contract, rule 4: no fused multiply-add contraction, never fast-math.
+# These flags are recorded in every ledger (see ledger/provenance).
+set(JAMLAB_DETERMINISM_FLAGS -ffp-contract=off -fno-fast-math)
+add_compile_options(-Wall -Wextra ${JAMLAB_DETERMINISM_FLAGS})
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  # -O2 rather than -O3: same speed on the hot loop here, smaller code.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+endif()
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+option(JAMLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(JAMLAB_BUILD_BENCH "Build tests/bench (Google Benchmark, peer drivers)" ON)
+
+add_subdirectory(core)
+add_subdirectory(ledger)
+add_subdirectory(analysis)
+add_subdirectory(experiments)
+
+if(JAMLAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

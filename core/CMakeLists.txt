@@ -1,0 +1,8 @@
+# core/: the DEM engine. Depends on Eigen, OpenMP and Random123 only.
+add_library(jamlab_core
+  engine.cpp
+  force_kernel.cpp
+  rng.cpp
+)
+target_include_directories(jamlab_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(jamlab_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen)

@@ -1,0 +1,517 @@
+#include "core/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/force_kernel.hpp"
+
+namespace jamlab::core {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+/// Sets the OpenMP thread count for the lifetime of a call and restores it.
+class ThreadScope {
+ public:
+  explicit ThreadScope(int threads) : saved_(omp_get_max_threads()) {
+    if (threads > 0) omp_set_num_threads(threads);
+  }
+  ~ThreadScope() { omp_set_num_threads(saved_); }
+
+ private:
+  int saved_;
+};
+}  // namespace
+
+double damping_ratio(double e) {
+  if (e >= 1.0) return 0.0;
+  const double l = std::log(e);
+  return -l / std::sqrt(kPi * kPi + l * l);
+}
+
+ContactTimes contact_times(const ContactLaw& law, double mstar, double radius) {
+  ContactTimes t;
+  t.damping_ratio = damping_ratio(law.restitution);
+  t.normal_damping = 2.0 * t.damping_ratio * std::sqrt(mstar * law.kn);
+  const double w0 = std::sqrt(law.kn / mstar);
+  const double h = t.normal_damping / (2.0 * mstar);
+  t.contact_time = kPi / std::sqrt(w0 * w0 - h * h);
+  // Tangential mode of two spheres (or a sphere and a wall): the spring k_t acts
+  // on the effective mass 1/m_t = 1/m* + Σ R²/I, which for solid spheres is
+  // (2/7) m*. Only the contact's own modes are counted; a dense packing couples
+  // several contacts, hence the default dt = t_c / 50, far below this limit.
+  const double inertia_factor = 3.5;  // m* / m_t for solid spheres
+  (void)radius;
+  const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
+  const double wmax = std::max(w0, wt);
+  // Critical step of the explicit central-difference scheme with damping ratio ζ
+  // (Belytschko et al., Nonlinear Finite Elements, §6.2): dt = (2/ω)(sqrt(1+ζ²) - ζ).
+  const double zeta_t = t.damping_ratio * (wmax == wt ? law.ct_over_cn : 1.0);
+  const double zeta = (wmax == w0) ? t.damping_ratio : zeta_t;
+  t.stability_limit = (2.0 / wmax) * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  return t;
+}
+
+Wall Wall::plane(Vec3 p, Vec3 n, std::string name) {
+  Wall w;
+  w.kind = Kind::Plane;
+  w.point = p;
+  const double l = norm(n);
+  w.normal = l > 0 ? n / l : Vec3{0, 0, 1};
+  w.name = std::move(name);
+  return w;
+}
+
+Wall Wall::cylinder(double r, double cx, double cy) {
+  Wall w;
+  w.kind = Kind::Cylinder;
+  w.point = {cx, cy, 0};
+  w.radius = r;
+  w.name = "cylinder";
+  return w;
+}
+
+void GrainState::erase(std::size_t i) {
+  auto drop = [i](auto& v) { v.erase(v.begin() + static_cast<std::ptrdiff_t>(i)); };
+  drop(id); drop(position); drop(velocity); drop(angular_velocity); drop(orientation);
+  drop(force); drop(torque); drop(radius); drop(mass); drop(inertia); drop(density);
+  drop(image_x); drop(image_y);
+}
+
+void GrainState::reserve(std::size_t n) {
+  id.reserve(n); position.reserve(n); velocity.reserve(n); angular_velocity.reserve(n);
+  orientation.reserve(n); force.reserve(n); torque.reserve(n); radius.reserve(n);
+  mass.reserve(n); inertia.reserve(n); density.reserve(n); image_x.reserve(n); image_y.reserve(n);
+}
+
+namespace {
+void validate_grain(const GrainSpec& g, const Scene& sc, std::size_t index) {
+  const std::string where = "grain " + std::to_string(index) + ": ";
+  if (!(g.radius > 0.0) || !std::isfinite(g.radius))
+    throw Error(ErrorKind::InvalidScene, where + "radius must be > 0, got " + fmt(g.radius));
+  if (!(g.density > 0.0) || !std::isfinite(g.density))
+    throw Error(ErrorKind::InvalidScene, where + "density must be > 0, got " + fmt(g.density));
+  if (!is_finite(g.position) || !is_finite(g.velocity) || !is_finite(g.angular_velocity))
+    throw Error(ErrorKind::InvalidScene, where + "position and velocities must be finite");
+  if (sc.fluid.density >= g.density)
+    throw Error(ErrorKind::InvalidScene, where + "fluid density " + fmt(sc.fluid.density) +
+                                             " >= grain density " + fmt(g.density) +
+                                             ": grains would not settle");
+}
+
+void push_grain(GrainState& s, const GrainSpec& g, GrainId id) {
+  const double vol = 4.0 / 3.0 * kPi * g.radius * g.radius * g.radius;
+  const double m = g.density * vol;
+  s.id.push_back(id);
+  s.position.push_back(g.position);
+  s.velocity.push_back(g.velocity);
+  s.angular_velocity.push_back(g.angular_velocity);
+  s.orientation.push_back(Quat{});
+  s.force.push_back(Vec3{});
+  s.torque.push_back(Vec3{});
+  s.radius.push_back(g.radius);
+  s.mass.push_back(m);
+  s.inertia.push_back(0.4 * m * g.radius * g.radius);
+  s.density.push_back(g.density);
+  s.image_x.push_back(0);
+  s.image_y.push_back(0);
+}
+}  // namespace
+
+Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene_(scene) {
+  validate_scene();
+  state_.reserve(grains.size());
+  for (std::size_t k = 0; k < grains.size(); ++k) {
+    validate_grain(grains[k], scene_, k);
+    push_grain(state_, grains[k], next_id_++);
+  }
+  choose_dt();
+  const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
+  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax);
+  ThreadScope ts(scene_.threads);
+  // Wrap into the periodic box, then the initial forces F(0) at x(0), v(0).
+  for (std::size_t k = 0; k < state_.size(); ++k) {
+    Vec3& p = state_.position[k];
+    const Periodicity& pb = scene_.periodic;
+    if (pb.x) { const double L = pb.x_hi - pb.x_lo; while (p.x < pb.x_lo) { p.x += L; --state_.image_x[k]; } while (p.x >= pb.x_hi) { p.x -= L; ++state_.image_x[k]; } }
+    if (pb.y) { const double L = pb.y_hi - pb.y_lo; while (p.y < pb.y_lo) { p.y += L; --state_.image_y[k]; } while (p.y >= pb.y_hi) { p.y -= L; ++state_.image_y[k]; } }
+  }
+  kernel_->update_neighbours(state_, true);
+  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+}
+
+Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(scene) {
+  validate_scene();
+  state_ = cp.grains;
+  step_ = cp.step;
+  time_ = cp.time;
+  next_id_ = cp.next_id;
+  choose_dt();
+  if (cp.dt > 0) dt_ = cp.dt;
+  const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
+  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax);
+  ThreadScope ts(scene_.threads);
+  kernel_->update_neighbours(state_, true);
+  // Springs back into their slots (both lists sorted by ids = storage order).
+  auto& pl = kernel_->pairs;
+  std::size_t q = 0;
+  for (const PairSpring& ps : cp.pair_springs) {
+    const auto ia = index_of(ps.id_a), ib = index_of(ps.id_b);
+    if (!ia || !ib) throw Error(ErrorKind::UnknownGrain, "checkpoint spring names an absent grain");
+    while (q < pl.size() && (pl.i[q] < *ia || (pl.i[q] == *ia && pl.j[q] < *ib))) ++q;
+    if (q >= pl.size() || pl.i[q] != *ia || pl.j[q] != *ib)
+      throw Error(ErrorKind::InvalidScene, "checkpoint spring for a pair that is not in contact range");
+    pl.spring[q] = ps.spring;
+  }
+  const std::size_t n = state_.size();
+  for (const WallSpring& ws : cp.wall_springs) {
+    const auto i = index_of(ws.id);
+    if (!i || ws.wall >= scene_.walls.size())
+      throw Error(ErrorKind::UnknownGrain, "checkpoint wall spring names an absent grain or wall");
+    kernel_->walls.spring[ws.wall * n + *i] = ws.spring;
+  }
+  // Saved forces are the integrator's; evaluate contact outputs for diagnostics
+  // without touching springs, then put the saved forces back.
+  std::vector<Vec3> f = state_.force, t = state_.torque;
+  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  state_.force = std::move(f);
+  state_.torque = std::move(t);
+}
+
+Engine::~Engine() = default;
+
+void Engine::validate_scene() const {
+  const ContactLaw& l = scene_.law;
+  auto bad = [](const std::string& m) { throw Error(ErrorKind::InvalidScene, m); };
+  if (!(l.kn > 0.0) || !std::isfinite(l.kn)) bad("contact law: kn must be > 0, got " + fmt(l.kn));
+  if (!(l.restitution > 0.0 && l.restitution <= 1.0))
+    bad("contact law: restitution must be in (0, 1], got " + fmt(l.restitution));
+  if (!(l.friction >= 0.0)) bad("contact law: friction must be >= 0, got " + fmt(l.friction));
+  if (!(l.kt_over_kn >= 0.0)) bad("contact law: kt_over_kn must be >= 0, got " + fmt(l.kt_over_kn));
+  if (!(l.ct_over_cn >= 0.0)) bad("contact law: ct_over_cn must be >= 0, got " + fmt(l.ct_over_cn));
+  if (!(scene_.fluid.viscosity >= 0.0)) bad("fluid: viscosity must be >= 0");
+  if (!(scene_.fluid.density >= 0.0)) bad("fluid: density must be >= 0");
+  if (!is_finite(scene_.gravity)) bad("gravity must be finite");
+  const Integration& in = scene_.integration;
+  if (!(in.dt >= 0.0)) bad("integration: dt must be >= 0 (0 = from the contact time)");
+  if (!(in.dt_fraction > 0.0)) bad("integration: dt_fraction must be > 0");
+  if (!(in.skin_fraction > 0.0)) bad("integration: skin_fraction must be > 0");
+  if (in.blowup_check_interval < 1) bad("integration: blowup_check_interval must be >= 1");
+  for (const Wall& w : scene_.walls)
+    if (w.kind == Wall::Kind::Cylinder && !(w.radius > 0.0)) bad("cylinder wall: radius must be > 0");
+  const Periodicity& p = scene_.periodic;
+  if (p.x && !(p.x_hi > p.x_lo)) bad("periodic x: x_hi must be > x_lo");
+  if (p.y && !(p.y_hi > p.y_lo)) bad("periodic y: y_hi must be > y_lo");
+}
+
+ContactTimes Engine::limits() const {
+  // Most restrictive reduced mass: two of the lightest grains, m* = m_min / 2.
+  double mmin = 1e300, rmin = 1e300;
+  for (std::size_t k = 0; k < state_.size(); ++k) {
+    mmin = std::min(mmin, state_.mass[k]);
+    rmin = std::min(rmin, state_.radius[k]);
+  }
+  if (state_.size() == 0) { mmin = 1.0; rmin = 1.0; }
+  return contact_times(scene_.law, 0.5 * mmin, rmin);
+}
+
+void Engine::choose_dt() {
+  const ContactTimes t = limits();
+  const Integration& in = scene_.integration;
+  dt_ = in.dt > 0.0 ? in.dt : in.dt_fraction * t.contact_time;
+  if (dt_ > t.stability_limit && !in.force_dt) {
+    throw Error(ErrorKind::TimeStepTooLarge,
+                "time step " + fmt(dt_) + " s exceeds the stability limit " + fmt(t.stability_limit) +
+                    " s (contact time t_c = " + fmt(t.contact_time) +
+                    " s for the lightest pair); lower dt or set integration.force_dt");
+  }
+}
+
+std::optional<std::size_t> Engine::index_of(GrainId id) const {
+  const auto it = std::lower_bound(state_.id.begin(), state_.id.end(), id);
+  if (it == state_.id.end() || *it != id) return std::nullopt;
+  return static_cast<std::size_t>(it - state_.id.begin());
+}
+
+Vec3 Engine::effective_gravity(double rho) const {
+  const double f = scene_.fluid.density > 0.0 ? 1.0 - scene_.fluid.density / rho : 1.0;
+  return f * scene_.gravity;
+}
+
+void Engine::step(std::int64_t nsteps) {
+  ThreadScope ts(scene_.threads);
+  const std::size_t n = state_.size();
+  std::vector<Vec3> v_eval(n), w_eval(n);
+  const double h = 0.5 * dt_;
+  const double dt = dt_;
+  const Periodicity pb = scene_.periodic;
+  const double lx = pb.x_hi - pb.x_lo, ly = pb.y_hi - pb.y_lo;
+  GrainState& s = state_;
+  for (std::int64_t it = 0; it < nsteps; ++it) {
+#pragma omp parallel for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) {
+      const double im = 1.0 / s.mass[k];
+      const double ii = 1.0 / s.inertia[k];
+      const Vec3 a = s.force[k] * im;
+      const Vec3 al = s.torque[k] * ii;
+      s.velocity[k] += h * a;           // v(t + dt/2)
+      s.angular_velocity[k] += h * al;  // ω(t + dt/2)
+      v_eval[k] = s.velocity[k] + h * a;          // predicted v(t + dt)
+      w_eval[k] = s.angular_velocity[k] + h * al; // predicted ω(t + dt)
+      Vec3& p = s.position[k];
+      p += dt * s.velocity[k];
+      if (pb.x) {
+        if (p.x < pb.x_lo) { p.x += lx; --s.image_x[k]; }
+        else if (p.x >= pb.x_hi) { p.x -= lx; ++s.image_x[k]; }
+      }
+      if (pb.y) {
+        if (p.y < pb.y_lo) { p.y += ly; --s.image_y[k]; }
+        else if (p.y >= pb.y_hi) { p.y -= ly; ++s.image_y[k]; }
+      }
+    }
+    kernel_->update_neighbours(s, false);
+    kernel_->compute(s, v_eval, w_eval, dt, true);
+    bool finite = true;
+#pragma omp parallel for schedule(static) reduction(&& : finite)
+    for (std::size_t k = 0; k < n; ++k) {
+      s.velocity[k] += (h / s.mass[k]) * s.force[k];
+      s.angular_velocity[k] += (h / s.inertia[k]) * s.torque[k];
+      finite = finite && is_finite(s.velocity[k]) && is_finite(s.angular_velocity[k]) &&
+               is_finite(s.position[k]);
+    }
+    ++step_;
+    time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
+    if (!finite) {
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!is_finite(s.velocity[k]) || !is_finite(s.angular_velocity[k]) || !is_finite(s.position[k]))
+          throw Error(ErrorKind::BlowUp, "blow-up at step " + std::to_string(step_) + ": grain " +
+                                             std::to_string(s.id[k]) +
+                                             " has a non-finite position or velocity (dt " + fmt(dt_) +
+                                             " s, stability limit " + fmt(limits().stability_limit) + " s)");
+      }
+    }
+    if (kernel_->max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
+      throw Error(ErrorKind::BlowUp,
+                  "blow-up at step " + std::to_string(step_) + ": overlap reached " +
+                      fmt(kernel_->max_overlap_fraction()) + " of a grain radius (limit " +
+                      fmt(scene_.integration.max_overlap_fraction) + "); dt " + fmt(dt_) +
+                      " s, stability limit " + fmt(limits().stability_limit) + " s");
+    }
+    if (step_ % scene_.integration.blowup_check_interval == 0) check_blowup();
+  }
+}
+
+void Engine::check_blowup() {
+  const EngineDiagnostics d = diagnostics();
+  const double e = d.kinetic_energy + d.elastic_energy + d.potential_energy;
+  if (have_last_energy_) {
+    // A dissipative system with fixed walls cannot gain mechanical energy; allow
+    // 10% of the active (kinetic + elastic) energy for Verlet's bounded
+    // oscillation and onset discretisation, plus round-off of the potential.
+    const double tol = 0.1 * last_active_ + 1e-12 * std::abs(d.potential_energy) + 1e-300;
+    if (e > last_energy_ + tol) {
+      std::size_t worst = 0;
+      double vmax = -1;
+      for (std::size_t k = 0; k < state_.size(); ++k) {
+        const double v2 = norm2(state_.velocity[k]);
+        if (v2 > vmax) { vmax = v2; worst = k; }
+      }
+      throw Error(ErrorKind::BlowUp,
+                  "blow-up at step " + std::to_string(step_) + ": mechanical energy grew from " +
+                      fmt(last_energy_) + " J to " + fmt(e) + " J; fastest grain " +
+                      std::to_string(state_.size() ? state_.id[worst] : 0) + " at " +
+                      fmt(std::sqrt(std::max(vmax, 0.0))) + " m/s (dt " + fmt(dt_) +
+                      " s, stability limit " + fmt(limits().stability_limit) + " s)");
+    }
+  }
+  last_energy_ = e;
+  last_active_ = d.kinetic_energy + d.elastic_energy;
+  have_last_energy_ = true;
+}
+
+std::int64_t Engine::run_until(const std::function<bool()>& stop, std::int64_t check_every,
+                               std::int64_t max_steps) {
+  std::int64_t done = 0;
+  if (check_every < 1) check_every = 1;
+  while (done < max_steps) {
+    if (stop()) break;
+    const std::int64_t chunk = std::min(check_every, max_steps - done);
+    step(chunk);
+    done += chunk;
+  }
+  return done;
+}
+
+GrainId Engine::add_grain(const GrainSpec& spec) {
+  validate_grain(spec, scene_, state_.size());
+  ThreadScope ts(scene_.threads);
+  const std::size_t n = state_.size();
+  push_grain(state_, spec, next_id_);
+  kernel_->append_grain(n);
+  kernel_->update_neighbours(state_, true);
+  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  have_last_energy_ = false;
+  return next_id_++;
+}
+
+void Engine::remove_grain(GrainId id) {
+  const auto idx = index_of(id);
+  if (!idx) throw Error(ErrorKind::UnknownGrain, "no grain with id " + std::to_string(id));
+  ThreadScope ts(scene_.threads);
+  const std::size_t n = state_.size();
+  state_.erase(*idx);
+  kernel_->erase_grain(*idx, n);
+  kernel_->update_neighbours(state_, true);
+  // F(t) without the removed grain, at the same instant (no spring increment).
+  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  have_last_energy_ = false;
+}
+
+EngineDiagnostics Engine::diagnostics() const {
+  EngineDiagnostics d;
+  const GrainState& s = state_;
+  const std::size_t n = s.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    d.kinetic_energy += 0.5 * s.mass[k] * norm2(s.velocity[k]) +
+                        0.5 * s.inertia[k] * norm2(s.angular_velocity[k]);
+    d.potential_energy -= s.mass[k] * dot(effective_gravity(s.density[k]), s.position[k]);
+  }
+  const double kn = scene_.law.kn, kt = scene_.law.kn * scene_.law.kt_over_kn;
+  const auto& pl = kernel_->pairs;
+  for (std::size_t p = 0; p < pl.size(); ++p) {
+    if (!(pl.flags[p] & kTouching)) continue;
+    ++d.contacts;
+    d.elastic_energy += 0.5 * kn * pl.overlap[p] * pl.overlap[p] + 0.5 * kt * norm2(pl.spring[p]);
+  }
+  const auto& wc = kernel_->walls;
+  for (std::size_t q = 0; q < wc.flags.size(); ++q) {
+    if (!(wc.flags[q] & kTouching)) continue;
+    ++d.contacts;
+    ++d.wall_contacts;
+    d.elastic_energy += 0.5 * kn * wc.overlap[q] * wc.overlap[q] + 0.5 * kt * norm2(wc.spring[q]);
+  }
+  d.neighbour_pairs = static_cast<std::int64_t>(pl.size());
+  d.list_builds = kernel_->builds();
+  d.max_overlap_fraction = kernel_->max_overlap_fraction();
+  return d;
+}
+
+std::vector<ContactRecord> Engine::contacts() const {
+  std::vector<ContactRecord> out;
+  const auto& pl = kernel_->pairs;
+  for (std::size_t p = 0; p < pl.size(); ++p) {
+    if (!(pl.flags[p] & kTouching)) continue;
+    ContactRecord c;
+    c.i = pl.i[p];
+    c.j = pl.j[p];
+    c.overlap = pl.overlap[p];
+    Vec3 d = state_.position[pl.j[p]] - state_.position[pl.i[p]];
+    const Periodicity& pb = scene_.periodic;
+    if (pb.x) { const double L = pb.x_hi - pb.x_lo; if (d.x > 0.5 * L) d.x -= L; else if (d.x < -0.5 * L) d.x += L; }
+    if (pb.y) { const double L = pb.y_hi - pb.y_lo; if (d.y > 0.5 * L) d.y -= L; else if (d.y < -0.5 * L) d.y += L; }
+    c.normal = d / norm(d);
+    c.force = pl.force[p];
+    c.sliding = pl.flags[p] & kSliding;
+    out.push_back(c);
+  }
+  const auto& wc = kernel_->walls;
+  const std::size_t n = state_.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+      const std::size_t slot = w * n + k;
+      if (!(wc.flags[slot] & kTouching)) continue;
+      ContactRecord c;
+      c.i = k;
+      c.j = -1;
+      c.wall = static_cast<std::uint32_t>(w);
+      c.overlap = wc.overlap[slot];
+      c.normal = wc.normal[slot];
+      c.force = wc.force[slot];
+      c.sliding = wc.flags[slot] & kSliding;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+StabilityCertificate Engine::stability() const {
+  StabilityCertificate c;
+  const GrainState& s = state_;
+  const std::size_t n = s.size();
+  c.grains = static_cast<std::int64_t>(n);
+  if (n == 0) return c;
+  double ke = 0, fnet = 0, tnet = 0, rsum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double g = norm(effective_gravity(s.density[k]));
+    if (!(g > 0.0)) g = 9.81;  // zero gravity: use standard g as the energy scale
+    const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) +
+                     0.5 * s.inertia[k] * norm2(s.angular_velocity[k]);
+    ke += e / (s.mass[k] * g * s.radius[k]);
+    fnet += norm(s.force[k]);
+    tnet += norm(s.torque[k]);
+    rsum += s.radius[k];
+  }
+  double fc = 0;
+  std::int64_t nc = 0, nslide = 0;
+  const auto& pl = kernel_->pairs;
+  for (std::size_t p = 0; p < pl.size(); ++p) {
+    if (!(pl.flags[p] & kTouching)) continue;
+    ++nc;
+    fc += norm(pl.force[p]);
+    if (pl.flags[p] & kSliding) ++nslide;
+  }
+  const auto& wc = kernel_->walls;
+  for (std::size_t q = 0; q < wc.flags.size(); ++q) {
+    if (!(wc.flags[q] & kTouching)) continue;
+    ++nc;
+    fc += norm(wc.force[q]);
+    if (wc.flags[q] & kSliding) ++nslide;
+  }
+  const double dn = static_cast<double>(n);
+  c.contacts = nc;
+  c.kinetic_ratio = ke / dn;
+  if (nc == 0) {
+    c.unbalanced_force = c.unbalanced_torque = std::numeric_limits<double>::infinity();
+    c.sliding_fraction = 0;
+  } else {
+    const double mean_fc = fc / static_cast<double>(nc);
+    c.unbalanced_force = (fnet / dn) / mean_fc;
+    c.unbalanced_torque = (tnet / dn) / (mean_fc * rsum / dn);
+    c.sliding_fraction = static_cast<double>(nslide) / static_cast<double>(nc);
+  }
+  c.passed = c.check(StabilityThresholds{});
+  return c;
+}
+
+Checkpoint Engine::checkpoint() const {
+  Checkpoint cp;
+  cp.grains = state_;
+  cp.step = step_;
+  cp.time = time_;
+  cp.dt = dt_;
+  cp.next_id = next_id_;
+  const auto& pl = kernel_->pairs;
+  for (std::size_t p = 0; p < pl.size(); ++p) {
+    if (pl.spring[p] == Vec3{}) continue;
+    cp.pair_springs.push_back({state_.id[pl.i[p]], state_.id[pl.j[p]], pl.spring[p]});
+  }
+  const auto& wc = kernel_->walls;
+  const std::size_t n = state_.size();
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t w = 0; w < scene_.walls.size(); ++w)
+      if (!(wc.spring[w * n + k] == Vec3{}))
+        cp.wall_springs.push_back({state_.id[k], static_cast<std::uint32_t>(w), wc.spring[w * n + k]});
+  return cp;
+}
+
+}  // namespace jamlab::core

@@ -1,0 +1,157 @@
+#pragma once
+/// \file engine.hpp
+/// The DEM engine: runtime state of one scene (OpenMM's `Context`).
+///
+/// One step (velocity Verlet, second order):
+///   1. half kick   v += F/m dt/2, ω += τ/I dt/2; drift x += v dt (periodic wrap);
+///   2. forces at x(t+dt) with the velocity predicted to t+dt
+///      (v + a(t) dt/2) for the dissipative terms and the half-step velocity for
+///      the tangential spring increment; grain–grain pairs are evaluated in
+///      parallel into per-pair slots, then each grain sums its pairs in
+///      ascending pair order (thread-count independent, rule 3);
+///   3. half kick   v += F/m dt/2.
+/// Failures are reported by throwing `core::Error`; core never logs.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/checkpoint.hpp"
+#include "core/grain_state.hpp"
+#include "core/scene.hpp"
+#include "core/stability.hpp"
+
+namespace jamlab::core {
+
+/// Why the engine refused or stopped.
+enum class ErrorKind {
+  InvalidScene,    ///< a scene or grain value out of range
+  TimeStepTooLarge,///< dt above the stability limit and not forced
+  BlowUp,          ///< non-finite values, runaway overlap or energy growth
+  UnknownGrain,    ///< an id that is not present
+};
+
+/// The one exception type core throws; `what()` is a complete one-line message.
+class Error : public std::runtime_error {
+ public:
+  /// Construct with a kind and a complete message.
+  Error(ErrorKind kind, const std::string& msg) : std::runtime_error(msg), kind_(kind) {}
+  /// The kind of failure.
+  ErrorKind kind() const { return kind_; }
+
+ private:
+  ErrorKind kind_;
+};
+
+/// Time scales of a contact law for a given reduced mass.
+struct ContactTimes {
+  double contact_time = 0;    ///< t_c = π / sqrt(k_n/m* - (C_n/2m*)²) [s]
+  double stability_limit = 0; ///< largest stable explicit dt [s]
+  double normal_damping = 0;  ///< C_n [kg/s]
+  double damping_ratio = 0;   ///< ζ = -ln e / sqrt(π² + ln² e)
+};
+
+/// ζ from the restitution coefficient e (e = 1 gives 0).
+double damping_ratio(double restitution);
+/// C_n, t_c and the stability limit for reduced mass m* (see docs/physics.md).
+ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius);
+
+/// Instantaneous counts and energies for monitoring and the blow-up detector.
+struct EngineDiagnostics {
+  double kinetic_energy = 0;      ///< Σ ½mv² + ½Iω² [J]
+  double elastic_energy = 0;      ///< Σ ½k_n δ² + ½k_t |ξ_t|² [J]
+  double potential_energy = 0;    ///< Σ m g_eff · (-x) [J] relative to the origin
+  std::int64_t contacts = 0;      ///< force-bearing contacts (grain–grain + grain–wall)
+  std::int64_t wall_contacts = 0; ///< of which grain–wall
+  std::int64_t neighbour_pairs = 0; ///< pairs in the Verlet list
+  std::int64_t list_builds = 0;   ///< Verlet list rebuilds so far
+  double max_overlap_fraction = 0;///< max δ / min(R_i, R_j)
+};
+
+/// Per-contact data for analysis: one entry per force-bearing contact.
+struct ContactRecord {
+  std::size_t i = 0;          ///< storage index of the first grain
+  std::int64_t j = -1;        ///< storage index of the second grain, or -1 for a wall
+  std::uint32_t wall = 0;     ///< wall index when j == -1
+  double overlap = 0;         ///< δ [m]
+  Vec3 normal;                ///< unit normal from i towards j (or towards the wall)
+  Vec3 force;                 ///< force on i [N]
+  bool sliding = false;       ///< tangential force at the Coulomb limit
+};
+
+class ForceKernel;
+
+/// The runtime engine. Not copyable; one per scene.
+class Engine {
+ public:
+  /// Build from a scene and initial grains; ids 0..n-1 in the order given.
+  /// Throws Error(InvalidScene | TimeStepTooLarge).
+  Engine(const Scene& scene, const std::vector<GrainSpec>& grains);
+  /// Restore from a checkpoint (the scene must be the one it was taken with).
+  Engine(const Scene& scene, const Checkpoint& checkpoint);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  /// Advance n steps. Throws Error(BlowUp) naming the step and grain.
+  void step(std::int64_t n = 1);
+  /// Step until `stop()` is true, checked every `check_every` steps, or max_steps
+  /// are done; returns the steps taken.
+  std::int64_t run_until(const std::function<bool()>& stop, std::int64_t check_every,
+                         std::int64_t max_steps);
+
+  /// Add a grain; returns its new id. Forces are refreshed so the state is consistent.
+  GrainId add_grain(const GrainSpec& spec);
+  /// Remove the grain with this id (its contacts and springs go with it).
+  void remove_grain(GrainId id);
+
+  /// The stability certificate from the current forces.
+  StabilityCertificate stability() const;
+  /// Monitoring values (energies, counts).
+  EngineDiagnostics diagnostics() const;
+  /// Force-bearing contacts in canonical order (pairs by (i, j), then walls by (i, wall)).
+  std::vector<ContactRecord> contacts() const;
+
+  /// Full integrator state.
+  Checkpoint checkpoint() const;
+
+  /// Current grain state (read only).
+  const GrainState& grains() const { return state_; }
+  /// Storage index of a grain id, or nullopt when absent.
+  std::optional<std::size_t> index_of(GrainId id) const;
+  /// The scene this engine runs.
+  const Scene& scene() const { return scene_; }
+  /// Time step in use [s].
+  double dt() const { return dt_; }
+  /// Contact time and limit for the most restrictive reduced mass present.
+  ContactTimes limits() const;
+  /// Steps taken so far.
+  std::int64_t step_count() const { return step_; }
+  /// Simulated time [s].
+  double time() const { return time_; }
+  /// Effective gravity (with buoyancy) for a grain of density rho.
+  Vec3 effective_gravity(double rho) const;
+
+ private:
+  void validate_scene() const;
+  void choose_dt();
+  void ensure_neighbours(bool force_rebuild);
+  void compute_forces();
+  void check_blowup();
+
+  Scene scene_;
+  GrainState state_;
+  std::unique_ptr<ForceKernel> kernel_;
+  double dt_ = 0;
+  std::int64_t step_ = 0;
+  double time_ = 0;
+  GrainId next_id_ = 0;
+  double last_energy_ = 0;
+  double last_active_ = 0;
+  bool have_last_energy_ = false;
+};
+
+}  // namespace jamlab::core

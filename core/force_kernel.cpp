@@ -1,0 +1,379 @@
+#include "core/force_kernel.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/engine.hpp"
+
+namespace jamlab::core {
+
+LawConstants make_law_constants(const ContactLaw& law) {
+  LawConstants c;
+  c.kn = law.kn;
+  c.kt = law.kt_over_kn * law.kn;
+  c.two_zeta_sqrt_kn = 2.0 * damping_ratio(law.restitution) * std::sqrt(law.kn);
+  c.ct_over_cn = law.ct_over_cn;
+  c.mu = law.friction;
+  c.clip_tensile = law.clip_tensile;
+  return c;
+}
+
+ForceKernel::ForceKernel(const Scene& scene, double skin)
+    : scene_(scene), law_(make_law_constants(scene.law)), skin_(skin) {
+  if (scene.periodic.x) lx_ = scene.periodic.x_hi - scene.periodic.x_lo;
+  if (scene.periodic.y) ly_ = scene.periodic.y_hi - scene.periodic.y_lo;
+}
+
+Vec3 ForceKernel::min_image(Vec3 d) const {
+  // Branches instead of round(): exact, and grains are wrapped every step so
+  // |d| < L always holds.
+  if (lx_ > 0) {
+    if (d.x > 0.5 * lx_) d.x -= lx_;
+    else if (d.x < -0.5 * lx_) d.x += lx_;
+  }
+  if (ly_ > 0) {
+    if (d.y > 0.5 * ly_) d.y -= ly_;
+    else if (d.y < -0.5 * ly_) d.y += ly_;
+  }
+  return d;
+}
+
+void ForceKernel::update_neighbours(const GrainState& s, bool force) {
+  const std::size_t n = s.size();
+  if (walls.n != n) {
+    // First use: size the wall rows.
+    const std::size_t w = scene_.walls.size();
+    walls.n = n;
+    walls.spring.assign(w * n, Vec3{});
+    walls.force.assign(w * n, Vec3{});
+    walls.overlap.assign(w * n, 0.0);
+    walls.normal.assign(w * n, Vec3{});
+    walls.flags.assign(w * n, 0);
+  }
+  bool rebuild = force || pairs.reference.size() != n;
+  if (!rebuild) {
+    // Max is order independent, so this reduction is deterministic.
+    const double limit2 = 0.25 * skin_ * skin_;
+    double worst = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3 d = min_image(s.position[k] - pairs.reference[k]);
+      worst = std::max(worst, norm2(d));
+    }
+    rebuild = worst > limit2;
+  }
+  if (rebuild) build(s);
+}
+
+void ForceKernel::build(const GrainState& s) {
+  ++builds_;
+  const std::size_t n = s.size();
+  pairs.reference = s.position;
+  double rmax = 0.0;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (std::size_t k = 0; k < n; ++k) {
+    rmax = std::max(rmax, s.radius[k]);
+    const Vec3& p = s.position[k];
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const double cell = std::max(2.0 * rmax + skin_, 1e-300);
+  // Grid: periodic directions span the box exactly with an integer number of
+  // cells (>= 3 so the 27 neighbours are distinct); others span the grains.
+  int nc[3];
+  double org[3], cs[3];
+  const double los[3] = {lo.x, lo.y, lo.z}, his[3] = {hi.x, hi.y, hi.z};
+  const bool per[3] = {lx_ > 0, ly_ > 0, false};
+  const double plo[3] = {scene_.periodic.x_lo, scene_.periodic.y_lo, 0};
+  const double plen[3] = {lx_, ly_, 0};
+  for (int d = 0; d < 3; ++d) {
+    if (per[d]) {
+      nc[d] = std::max(1, static_cast<int>(std::floor(plen[d] / cell)));
+      org[d] = plo[d];
+      cs[d] = plen[d] / nc[d];
+    } else {
+      const double span = (n == 0) ? 0.0 : his[d] - los[d];
+      nc[d] = std::clamp(static_cast<int>(span / cell) + 1, 1, 1 << 10);
+      org[d] = los[d];
+      cs[d] = std::max(cell, span / nc[d] * (1.0 + 1e-12));
+    }
+  }
+  if ((per[0] && nc[0] < 3) || (per[1] && nc[1] < 3)) {
+    throw Error(ErrorKind::InvalidScene,
+                "periodic box too small: each periodic side must hold at least 3 cells of "
+                "(largest diameter + skin) = " + std::to_string(3 * cell) + " m");
+  }
+  const std::size_t ncell = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
+  cell_start_.assign(ncell + 1, 0);
+  cell_of_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p[3] = {s.position[k].x, s.position[k].y, s.position[k].z};
+    std::size_t c[3];
+    for (int d = 0; d < 3; ++d)
+      c[d] = static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor((p[d] - org[d]) / cs[d])), 0, nc[d] - 1));
+    cell_of_[k] = static_cast<std::uint32_t>((c[2] * nc[1] + c[1]) * nc[0] + c[0]);
+    ++cell_start_[cell_of_[k] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) cell_items_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
+  }
+
+  // Candidate pairs; each thread takes a contiguous block of i (static
+  // schedule) and the blocks are concatenated in thread order, so the list is
+  // sorted by (i, j) whatever the thread count.
+  const int nthreads = omp_get_max_threads();
+  thread_i_.resize(nthreads);
+  thread_j_.resize(nthreads);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    auto& ti = thread_i_[t];
+    auto& tj = thread_j_[t];
+    ti.clear();
+    tj.clear();
+    std::vector<std::uint32_t> cand;
+#pragma omp for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      cand.clear();
+      const std::uint32_t ca = cell_of_[a];
+      const int cx = ca % nc[0], cy = (ca / nc[0]) % nc[1], cz = ca / (nc[0] * nc[1]);
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= nc[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          int y = cy + dy;
+          if (y < 0 || y >= nc[1]) {
+            if (!per[1]) continue;
+            y = (y + nc[1]) % nc[1];
+          }
+          for (int dx = -1; dx <= 1; ++dx) {
+            int x = cx + dx;
+            if (x < 0 || x >= nc[0]) {
+              if (!per[0]) continue;
+              x = (x + nc[0]) % nc[0];
+            }
+            const std::size_t c = (static_cast<std::size_t>(z) * nc[1] + y) * nc[0] + x;
+            for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
+              const std::uint32_t b = cell_items_[q];
+              if (b <= a) continue;
+              const double cut = s.radius[a] + s.radius[b] + skin_;
+              if (norm2(min_image(s.position[b] - s.position[a])) < cut * cut) cand.push_back(b);
+            }
+          }
+        }
+      }
+      std::sort(cand.begin(), cand.end());
+      for (std::uint32_t b : cand) {
+        ti.push_back(static_cast<std::uint32_t>(a));
+        tj.push_back(b);
+      }
+    }
+  }
+
+  // Merge the new list with the old one to carry the springs of surviving pairs.
+  PairList next;
+  std::size_t total = 0;
+  for (int t = 0; t < nthreads; ++t) total += thread_i_[t].size();
+  next.i.reserve(total);
+  next.j.reserve(total);
+  for (int t = 0; t < nthreads; ++t) {
+    next.i.insert(next.i.end(), thread_i_[t].begin(), thread_i_[t].end());
+    next.j.insert(next.j.end(), thread_j_[t].begin(), thread_j_[t].end());
+  }
+  next.spring.assign(total, Vec3{});
+  std::size_t o = 0;
+  for (std::size_t p = 0; p < total && o < pairs.size(); ++p) {
+    while (o < pairs.size() && (pairs.i[o] < next.i[p] || (pairs.i[o] == next.i[p] && pairs.j[o] < next.j[p]))) ++o;
+    if (o < pairs.size() && pairs.i[o] == next.i[p] && pairs.j[o] == next.j[p]) next.spring[p] = pairs.spring[o];
+  }
+  next.force.assign(total, Vec3{});
+  next.torque_i.assign(total, Vec3{});
+  next.torque_j.assign(total, Vec3{});
+  next.overlap.assign(total, 0.0);
+  next.flags.assign(total, 0);
+  next.reference = std::move(pairs.reference);
+
+  // Per-grain CSR in ascending pair order.
+  next.grain_start.assign(n + 1, 0);
+  for (std::size_t p = 0; p < total; ++p) {
+    ++next.grain_start[next.i[p] + 1];
+    ++next.grain_start[next.j[p] + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) next.grain_start[k + 1] += next.grain_start[k];
+  next.grain_entry.resize(2 * total);
+  {
+    std::vector<std::uint32_t> fill(next.grain_start.begin(), next.grain_start.end() - 1);
+    for (std::size_t p = 0; p < total; ++p) {
+      next.grain_entry[fill[next.i[p]]++] = static_cast<std::uint32_t>(p << 1);
+      next.grain_entry[fill[next.j[p]]++] = static_cast<std::uint32_t>((p << 1) | 1u);
+    }
+  }
+  pairs = std::move(next);
+}
+
+void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
+                          const std::vector<Vec3>& w_eval, double dt, bool update) {
+  const std::size_t n = s.size();
+  const std::size_t np = pairs.size();
+  const LawConstants law = law_;
+
+  // Pass 1: every pair into its own slot (no reductions, no atomics).
+  double worst = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::uint32_t a = pairs.i[p], b = pairs.j[p];
+    const Vec3 d = min_image(s.position[b] - s.position[a]);
+    const double ra = s.radius[a], rb = s.radius[b];
+    const double dist2 = norm2(d);
+    const double sum = ra + rb;
+    if (dist2 >= sum * sum) {
+      if (update) pairs.spring[p] = Vec3{};
+      pairs.flags[p] = 0;
+      pairs.overlap[p] = 0.0;
+      continue;
+    }
+    const double dist = std::sqrt(dist2);
+    const Vec3 nrm = d / dist;
+    const double delta = sum - dist;
+    worst = std::max(worst, delta / std::min(ra, rb));
+    // Lever arms from each centre to the contact point, half the overlap in.
+    const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;
+    const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
+                          cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
+    const Vec3 vrel = (v_eval[b] - v_eval[a]) - cross(lb * w_eval[b] + la * w_eval[a], nrm);
+    const double ma = s.mass[a], mb = s.mass[b];
+    const double mstar = ma * mb / (ma + mb);
+    const ContactForce cf =
+        evaluate_contact(law, nrm, delta, vrel_mid, vrel, mstar, dt, pairs.spring[p], update);
+    pairs.force[p] = cf.force;
+    const Vec3 nxt = cross(nrm, cf.tangential);
+    pairs.torque_i[p] = la * nxt;
+    pairs.torque_j[p] = lb * nxt;
+    pairs.overlap[p] = delta;
+    pairs.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+  }
+
+  // Pass 2: per grain, in storage (= id) order, a fixed summation order:
+  // body force, drag, pairs in ascending pair index, walls in scene order.
+  const std::size_t nw = scene_.walls.size();
+  const Vec3 g = scene_.gravity;
+  const double rho_f = scene_.fluid.density;
+  const double eta = scene_.fluid.viscosity;
+  constexpr double pi = 3.14159265358979323846;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double m = s.mass[k];
+    const double r = s.radius[k];
+    Vec3 f = (rho_f > 0.0 ? m * (1.0 - rho_f / s.density[k]) : m) * g;
+    Vec3 tq{};
+    if (eta > 0.0) {
+      f -= (6.0 * pi * eta * r) * v_eval[k];
+      tq -= (8.0 * pi * eta * r * r * r) * w_eval[k];
+    }
+    for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
+      const std::uint32_t code = pairs.grain_entry[e];
+      const std::uint32_t p = code >> 1;
+      if (!(pairs.flags[p] & kTouching)) continue;
+      if (code & 1u) {
+        f -= pairs.force[p];
+        tq += pairs.torque_j[p];
+      } else {
+        f += pairs.force[p];
+        tq += pairs.torque_i[p];
+      }
+    }
+    for (std::size_t w = 0; w < nw; ++w) {
+      const Wall& wall = scene_.walls[w];
+      const std::size_t slot = w * n + k;
+      Vec3 nrm;  // from the grain centre towards the wall
+      double delta;
+      if (wall.kind == Wall::Kind::Plane) {
+        delta = r - dot(s.position[k] - wall.point, wall.normal);
+        nrm = -wall.normal;
+      } else {
+        const double dx = s.position[k].x - wall.point.x, dy = s.position[k].y - wall.point.y;
+        const double rho = std::sqrt(dx * dx + dy * dy);
+        delta = rho + r - wall.radius;
+        nrm = rho > 0.0 ? Vec3{dx / rho, dy / rho, 0.0} : Vec3{1, 0, 0};
+      }
+      if (delta <= 0.0) {
+        if (update) walls.spring[slot] = Vec3{};
+        walls.flags[slot] = 0;
+        walls.overlap[slot] = 0.0;
+        continue;
+      }
+      worst = std::max(worst, delta / r);
+      const double lever = r - 0.5 * delta;
+      // Wall at rest: velocity of the wall relative to the grain's contact point.
+      const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
+      const Vec3 vrel = -(v_eval[k] + lever * cross(w_eval[k], nrm));
+      const ContactForce cf =
+          evaluate_contact(law, nrm, delta, vrel_mid, vrel, m, dt, walls.spring[slot], update);
+      f += cf.force;
+      tq += lever * cross(nrm, cf.tangential);
+      walls.force[slot] = cf.force;
+      walls.overlap[slot] = delta;
+      walls.normal[slot] = nrm;
+      walls.flags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+    }
+    s.force[k] = f;
+    s.torque[k] = tq;
+  }
+  max_overlap_fraction_ = worst;
+}
+
+void ForceKernel::erase_grain(std::size_t r, std::size_t n_before) {
+  // Pairs: drop those with r, shift indices above r; order is preserved.
+  PairList next;
+  const std::size_t np = pairs.size();
+  for (std::size_t p = 0; p < np; ++p) {
+    if (pairs.i[p] == r || pairs.j[p] == r) continue;
+    next.i.push_back(pairs.i[p] - (pairs.i[p] > r ? 1 : 0));
+    next.j.push_back(pairs.j[p] - (pairs.j[p] > r ? 1 : 0));
+    next.spring.push_back(pairs.spring[p]);
+  }
+  pairs = std::move(next);  // reference cleared: the next update rebuilds
+  // Walls: remove column r of every row.
+  const std::size_t nw = scene_.walls.size();
+  WallContacts wc;
+  wc.n = n_before - 1;
+  for (std::size_t w = 0; w < nw; ++w) {
+    for (std::size_t k = 0; k < n_before; ++k) {
+      if (k == r) continue;
+      const std::size_t slot = w * n_before + k;
+      wc.spring.push_back(walls.spring[slot]);
+      wc.force.push_back(walls.force[slot]);
+      wc.overlap.push_back(walls.overlap[slot]);
+      wc.normal.push_back(walls.normal[slot]);
+      wc.flags.push_back(walls.flags[slot]);
+    }
+  }
+  walls = std::move(wc);
+}
+
+void ForceKernel::append_grain(std::size_t n_before) {
+  const std::size_t nw = scene_.walls.size();
+  WallContacts wc;
+  wc.n = n_before + 1;
+  for (std::size_t w = 0; w < nw; ++w) {
+    for (std::size_t k = 0; k <= n_before; ++k) {
+      const bool old = k < n_before;
+      const std::size_t slot = w * n_before + k;
+      wc.spring.push_back(old ? walls.spring[slot] : Vec3{});
+      wc.force.push_back(old ? walls.force[slot] : Vec3{});
+      wc.overlap.push_back(old ? walls.overlap[slot] : 0.0);
+      wc.normal.push_back(old ? walls.normal[slot] : Vec3{});
+      wc.flags.push_back(old ? walls.flags[slot] : 0);
+    }
+  }
+  walls = std::move(wc);
+  pairs.reference.clear();  // force a rebuild
+}
+
+}  // namespace jamlab::core

@@ -1,0 +1,98 @@
+#pragma once
+/// \file scene.hpp
+/// The descriptive model of a simulation (OpenMM's `System`): material law,
+/// body forces, fluid, container and integration settings. Plain values with
+/// documented defaults; the runtime state lives in `Engine` (OpenMM's `Context`).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace jamlab::core {
+
+/// The paper's contact law (eq. 1 and 2), linear spring-dashpot with a
+/// Cundall–Strack tangential history spring.
+struct ContactLaw {
+  double kn = 1.0e5;                 ///< normal stiffness k_n [N/m] (paper: 1e5)
+  double kt_over_kn = 2.0 / 7.0;     ///< k_t / k_n; 2/7 makes tangential and normal periods equal for spheres
+  double restitution = 0.5;          ///< normal restitution e in (0, 1] (paper: 0.5)
+  double ct_over_cn = 0.5;           ///< C_t / C_n (LAMMPS' default gamma_t = gamma_n / 2)
+  double friction = 0.5;             ///< Coulomb coefficient μ >= 0 (paper: 0 to 1000)
+  /// Clip the normal force at zero (no tensile damping force at the end of a
+  /// contact). Off by default: eq. 1 with C_n from e gives e exactly only
+  /// when the small tensile tail is kept.
+  bool clip_tensile = false;
+};
+
+/// A wall of the container. All walls use the grains' contact law with the
+/// wall's reduced mass equal to the grain mass.
+struct Wall {
+  /// Kind of wall surface.
+  enum class Kind : std::uint8_t {
+    Plane,     ///< half-space; grains live on the side `normal` points to
+    Cylinder,  ///< inside of an infinite vertical (z-axis) cylinder
+  };
+  Kind kind = Kind::Plane;
+  Vec3 point{0, 0, 0};   ///< plane: a point on it; cylinder: a point on its axis (z ignored)
+  Vec3 normal{0, 0, 1};  ///< plane: unit normal pointing into the grains' side
+  double radius = 0.0;   ///< cylinder radius [m]
+  std::string name;      ///< for messages ("floor", "cylinder", ...)
+
+  /// A plane through `p` with unit normal `n` pointing to where grains are.
+  static Wall plane(Vec3 p, Vec3 n, std::string name = "plane");
+  /// The floor z = z0, grains above.
+  static Wall floor(double z0 = 0.0) { return plane({0, 0, z0}, {0, 0, 1}, "floor"); }
+  /// Inner side of the vertical cylinder of radius r around (cx, cy).
+  static Wall cylinder(double r, double cx = 0.0, double cy = 0.0);
+};
+
+/// Periodicity in x and y (the paper's ellipsoid box). z is never periodic.
+struct Periodicity {
+  bool x = false, y = false;  ///< periodic directions
+  double x_lo = 0, x_hi = 0;  ///< box extent in x when periodic [m]
+  double y_lo = 0, y_hi = 0;  ///< box extent in y when periodic [m]
+};
+
+/// Quiescent Stokes fluid. Absent when viscosity and density are both 0.
+struct Fluid {
+  double viscosity = 0.0;  ///< dynamic viscosity η [Pa s]; drag only when > 0
+  double density = 0.0;    ///< ρ_f [kg/m³]; buoyancy (1 - ρ_f/ρ_p) g when > 0
+};
+
+/// Time integration and safety settings.
+struct Integration {
+  /// Time step [s]; 0 means `dt_fraction * t_c` with t_c the contact time.
+  double dt = 0.0;
+  double dt_fraction = 1.0 / 50.0;  ///< dt as a fraction of t_c when dt == 0
+  /// Run even when dt exceeds the stability limit (the blow-up detector still watches).
+  bool force_dt = false;
+  /// Verlet skin as a fraction of the largest grain diameter.
+  double skin_fraction = 0.1;
+  /// Steps between energy checks of the blow-up detector (non-finite values are checked every step).
+  std::int64_t blowup_check_interval = 100;
+  /// Overlap beyond this fraction of the smaller radius is taken as a blow-up.
+  double max_overlap_fraction = 0.25;
+};
+
+/// Everything that describes a scene except the grains themselves.
+struct Scene {
+  ContactLaw law;                 ///< one law for grain–grain and grain–wall contacts
+  Vec3 gravity{0, 0, -9.81};      ///< g [m/s²]
+  Fluid fluid;                    ///< background fluid (none by default)
+  std::vector<Wall> walls;        ///< container walls
+  Periodicity periodic;           ///< periodic x / y
+  Integration integration;        ///< time step and safety
+  int threads = 0;                ///< OpenMP threads; 0 = OpenMP default
+};
+
+/// One grain to add: a sphere for now (shape 0).
+struct GrainSpec {
+  Vec3 position;              ///< centre [m]
+  Vec3 velocity;              ///< [m/s]
+  Vec3 angular_velocity;      ///< [rad/s]
+  double radius = 0.005;      ///< [m]
+  double density = 2700.0;    ///< ρ_p [kg/m³]
+};
+
+}  // namespace jamlab::core

@@ -1,0 +1,80 @@
+#include "experiments/sedimentation.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "core/rng.hpp"
+
+namespace jamlab::experiments {
+
+std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
+  using core::Error;
+  using core::ErrorKind;
+  if (spec.grains <= 0) throw Error(ErrorKind::InvalidScene, "grains must be > 0");
+  if (!(spec.radius > 0)) throw Error(ErrorKind::InvalidScene, "radius must be > 0");
+  if (!(spec.lattice_gap > 0)) throw Error(ErrorKind::InvalidScene, "lattice_gap must be > 0");
+  const double a = 2.0 * spec.radius * (1.0 + spec.lattice_gap);
+  const double gap = a - 2.0 * spec.radius;
+  const double reach = spec.container_radius - spec.radius - 0.5 * gap;  // centres stay inside
+  // One layer of sites inside the cylinder, in a fixed (row-major) order.
+  std::vector<std::pair<double, double>> layer;
+  const int m = static_cast<int>(std::floor(reach / a));
+  for (int iy = -m; iy <= m; ++iy)
+    for (int ix = -m; ix <= m; ++ix) {
+      const double x = ix * a, y = iy * a;
+      if (x * x + y * y <= reach * reach) layer.emplace_back(x, y);
+    }
+  if (layer.empty())
+    throw Error(ErrorKind::InvalidScene, "container radius " + std::to_string(spec.container_radius) +
+                                             " m cannot hold one grain of radius " +
+                                             std::to_string(spec.radius) + " m");
+  const core::CounterRng rng(spec.seed, core::RngPurpose::Insertion);
+  const double z0 = spec.insert_z0 > 0 ? spec.insert_z0 : spec.radius + 0.5 * gap;
+  std::vector<core::GrainSpec> out;
+  out.reserve(static_cast<std::size_t>(spec.grains));
+  for (std::int64_t k = 0; k < spec.grains; ++k) {
+    const auto [x, y] = layer[static_cast<std::size_t>(k) % layer.size()];
+    const double z = z0 + a * static_cast<double>(static_cast<std::size_t>(k) / layer.size());
+    const auto w = rng.words(0, static_cast<std::uint64_t>(k), 0);
+    // Jitter within the gap so inserted grains never overlap each other or the wall.
+    const double j = spec.jitter * 0.5 * gap;
+    core::GrainSpec g;
+    g.position = {x + j * (2 * core::CounterRng::to_unit(w.w[0]) - 1),
+                  y + j * (2 * core::CounterRng::to_unit(w.w[1]) - 1),
+                  z + j * (2 * core::CounterRng::to_unit(w.w[2]) - 1)};
+    g.radius = spec.radius;
+    g.density = spec.density;
+    out.push_back(g);
+  }
+  return out;
+}
+
+core::Scene cylinder_scene(const SedimentationSpec& spec, const core::Scene& base) {
+  core::Scene sc = base;
+  sc.walls = {core::Wall::floor(0.0), core::Wall::cylinder(spec.container_radius)};
+  return sc;
+}
+
+SedimentationResult settle(core::Engine& engine, const SedimentationSpec& spec,
+                           const std::function<void(const core::Engine&)>& progress) {
+  SedimentationResult r;
+  const std::int64_t every =
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(spec.check_interval_time / engine.dt())));
+  const std::int64_t max_steps = static_cast<std::int64_t>(std::ceil(spec.max_time / engine.dt()));
+  const std::int64_t start = engine.step_count();
+  while (engine.step_count() - start < max_steps) {
+    engine.step(std::min(every, max_steps - (engine.step_count() - start)));
+    r.certificate = engine.stability();
+    if (progress) progress(engine);
+    if (r.certificate.check(spec.thresholds)) {
+      r.settled = true;
+      break;
+    }
+  }
+  r.certificate.passed = r.settled;
+  r.steps = engine.step_count() - start;
+  r.simulated_time = static_cast<double>(r.steps) * engine.dt();
+  return r;
+}
+
+}  // namespace jamlab::experiments

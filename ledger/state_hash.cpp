@@ -1,0 +1,117 @@
+#include "ledger/state_hash.hpp"
+
+#include <xxhash.h>
+
+#include <bit>
+#include <cstdio>
+#include <cstring>
+
+namespace jamlab::ledger {
+
+static_assert(std::endian::native == std::endian::little,
+              "canonical bytes are written little-endian; port the writer before using a big-endian host");
+
+std::string Hash128::hex() const {
+  char buf[33];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(high),
+                static_cast<unsigned long long>(low));
+  return buf;
+}
+
+namespace {
+class ByteWriter {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+    out.insert(out.end(), p, p + sizeof(T));
+  }
+  void put_vec3(const core::Vec3& v) { put(v.x); put(v.y); put(v.z); }
+  std::vector<std::uint8_t> out;
+};
+
+/// Visit every canonical field of a checkpoint in order: f(name, per-grain?, writer-of-element-k).
+template <class F>
+void for_each_field(const core::Checkpoint& cp, F&& f) {
+  const auto& g = cp.grains;
+  f("id", g.id.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.id[k]); });
+  f("position", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.position[k]); });
+  f("velocity", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.velocity[k]); });
+  f("angular_velocity", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.angular_velocity[k]); });
+  f("orientation", g.size(), [&](ByteWriter& w, std::size_t k) {
+    const auto& q = g.orientation[k];
+    w.put(q.w); w.put(q.x); w.put(q.y); w.put(q.z);
+  });
+  f("force", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.force[k]); });
+  f("torque", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.torque[k]); });
+  f("radius", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.radius[k]); });
+  f("mass", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.mass[k]); });
+  f("inertia", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.inertia[k]); });
+  f("density", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.density[k]); });
+  f("image_x", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.image_x[k]); });
+  f("image_y", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.image_y[k]); });
+  f("pair_springs", cp.pair_springs.size(), [&](ByteWriter& w, std::size_t k) {
+    const auto& s = cp.pair_springs[k];
+    w.put(s.id_a); w.put(s.id_b); w.put_vec3(s.spring);
+  });
+  f("wall_springs", cp.wall_springs.size(), [&](ByteWriter& w, std::size_t k) {
+    const auto& s = cp.wall_springs[k];
+    w.put(s.id); w.put(s.wall); w.put_vec3(s.spring);
+  });
+  f("step", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.step); });
+  f("time", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.time); });
+  f("dt", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.dt); });
+  f("next_id", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.next_id); });
+}
+}  // namespace
+
+std::vector<std::uint8_t> canonical_bytes(const core::Checkpoint& cp) {
+  ByteWriter w;
+  for_each_field(cp, [&](const char*, std::size_t n, auto&& put) {
+    w.put(static_cast<std::uint64_t>(n));  // lengths are part of the identity
+    for (std::size_t k = 0; k < n; ++k) put(w, k);
+  });
+  return std::move(w.out);
+}
+
+Hash128 state_hash(const core::Checkpoint& cp) {
+  const auto bytes = canonical_bytes(cp);
+  const XXH128_hash_t h = XXH3_128bits(bytes.data(), bytes.size());
+  return {h.high64, h.low64};
+}
+
+std::string first_difference(const core::Checkpoint& a, const core::Checkpoint& b) {
+  std::vector<std::pair<std::string, std::vector<std::vector<std::uint8_t>>>> fa, fb;
+  auto collect = [](const core::Checkpoint& cp, auto& out) {
+    for_each_field(cp, [&](const char* name, std::size_t n, auto&& put) {
+      std::vector<std::vector<std::uint8_t>> elems(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        ByteWriter w;
+        put(w, k);
+        elems[k] = std::move(w.out);
+      }
+      out.emplace_back(name, std::move(elems));
+    });
+  };
+  collect(a, fa);
+  collect(b, fb);
+  for (std::size_t f = 0; f < fa.size(); ++f) {
+    const auto& ea = fa[f].second;
+    const auto& eb = fb[f].second;
+    const std::size_t n = std::min(ea.size(), eb.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      if (ea[k] != eb[k]) {
+        std::string who;
+        if (f <= 12 && k < a.grains.id.size()) who = " of grain " + std::to_string(a.grains.id[k]);
+        else if (f > 12 && f < 15) who = " entry " + std::to_string(k);
+        return fa[f].first + who;
+      }
+    }
+    if (ea.size() != eb.size())
+      return fa[f].first + " (length " + std::to_string(ea.size()) + " vs " + std::to_string(eb.size()) + ")";
+  }
+  return {};
+}
+
+}  // namespace jamlab::ledger
