@@ -32,14 +32,16 @@ struct ContactForce {
 ///  overlap  δ > 0 [m];
 ///  vrel_mid velocity of j relative to i at the contact point, half step (spring increment);
 ///  vrel     the same at the evaluation time (damping);
-///  mstar    reduced mass [kg]; spring the tangential history ξ_t, updated in place.
+///  cn       normal damping C_n = 2 ζ sqrt(m* k_n) of this contact [kg/s] (precomputed
+///           per pair, so the loop does no sqrt of the mass);
+///  spring   the tangential history ξ_t, updated in place when `update_spring`.
 /// Sign convention: f_n = k_n δ - C_n (v_rel·n) pushes i along -n; the tangential
 /// force on i is +(k_t ξ_t + C_t v_t), dragging i along with j's relative motion.
-inline ContactForce evaluate_contact(const LawConstants& c, const Vec3& n, double overlap,
-                                     const Vec3& vrel_mid, const Vec3& vrel, double mstar,
-                                     double dt, Vec3& spring, bool update_spring) {
+[[gnu::always_inline]] inline ContactForce evaluate_contact(const LawConstants& c, const Vec3& n,
+                                                            double overlap, const Vec3& vrel_mid,
+                                                            const Vec3& vrel, double cn, double dt,
+                                                            Vec3& spring, bool update_spring) {
   ContactForce out;
-  const double cn = c.two_zeta_sqrt_kn * std::sqrt(mstar);
   const double vn = dot(vrel, n);
   double fn = c.kn * overlap - cn * vn;
   if (c.clip_tensile) fn = std::max(fn, 0.0);

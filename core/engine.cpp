@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/force_kernel.hpp"
@@ -248,22 +249,41 @@ Vec3 Engine::effective_gravity(double rho) const {
   return f * scene_.gravity;
 }
 
+void Engine::refresh_derived() {
+  const std::size_t n = state_.size();
+  inv_mass_.resize(n);
+  inv_inertia_.resize(n);
+  v_eval_.resize(n);
+  w_eval_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    inv_mass_[k] = 1.0 / state_.mass[k];
+    inv_inertia_[k] = 1.0 / state_.inertia[k];
+  }
+}
+
 void Engine::step(std::int64_t nsteps) {
   ThreadScope ts(scene_.threads);
   const std::size_t n = state_.size();
-  std::vector<Vec3> v_eval(n), w_eval(n);
+  if (inv_mass_.size() != n) refresh_derived();
   const double h = 0.5 * dt_;
   const double dt = dt_;
   const Periodicity pb = scene_.periodic;
   const double lx = pb.x_hi - pb.x_lo, ly = pb.y_hi - pb.y_lo;
   GrainState& s = state_;
+  ForceKernel& kern = *kernel_;
+  Vec3* const v_eval = v_eval_.data();
+  Vec3* const w_eval = w_eval_.data();
+  const double* const im = inv_mass_.data();
+  const double* const ii = inv_inertia_.data();
   for (std::int64_t it = 0; it < nsteps; ++it) {
-#pragma omp parallel for schedule(static)
+    // Half kick, drift, wrap; the largest displacement since the last list
+    // build is reduced in the same pass (max is order independent).
+    const bool list_ok = kern.list_valid(n);
+    double disp2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : disp2)
     for (std::size_t k = 0; k < n; ++k) {
-      const double im = 1.0 / s.mass[k];
-      const double ii = 1.0 / s.inertia[k];
-      const Vec3 a = s.force[k] * im;
-      const Vec3 al = s.torque[k] * ii;
+      const Vec3 a = s.force[k] * im[k];
+      const Vec3 al = s.torque[k] * ii[k];
       s.velocity[k] += h * a;           // v(t + dt/2)
       s.angular_velocity[k] += h * al;  // ω(t + dt/2)
       v_eval[k] = s.velocity[k] + h * a;          // predicted v(t + dt)
@@ -278,14 +298,15 @@ void Engine::step(std::int64_t nsteps) {
         if (p.y < pb.y_lo) { p.y += ly; --s.image_y[k]; }
         else if (p.y >= pb.y_hi) { p.y -= ly; ++s.image_y[k]; }
       }
+      if (list_ok) disp2 = std::max(disp2, kern.displacement2(s, k));
     }
-    kernel_->update_neighbours(s, false);
-    kernel_->compute(s, v_eval, w_eval, dt, true);
+    kern.update_neighbours(s, false, disp2);
+    kern.compute(s, v_eval_, w_eval_, dt, true);
     bool finite = true;
 #pragma omp parallel for schedule(static) reduction(&& : finite)
     for (std::size_t k = 0; k < n; ++k) {
-      s.velocity[k] += (h / s.mass[k]) * s.force[k];
-      s.angular_velocity[k] += (h / s.inertia[k]) * s.torque[k];
+      s.velocity[k] += (h * im[k]) * s.force[k];
+      s.angular_velocity[k] += (h * ii[k]) * s.torque[k];
       finite = finite && is_finite(s.velocity[k]) && is_finite(s.angular_velocity[k]) &&
                is_finite(s.position[k]);
     }
@@ -300,10 +321,10 @@ void Engine::step(std::int64_t nsteps) {
                                              " s, stability limit " + fmt(limits().stability_limit) + " s)");
       }
     }
-    if (kernel_->max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
+    if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
       throw Error(ErrorKind::BlowUp,
                   "blow-up at step " + std::to_string(step_) + ": overlap reached " +
-                      fmt(kernel_->max_overlap_fraction()) + " of a grain radius (limit " +
+                      fmt(kern.max_overlap_fraction()) + " of the smallest radius (limit " +
                       fmt(scene_.integration.max_overlap_fraction) + "); dt " + fmt(dt_) +
                       " s, stability limit " + fmt(limits().stability_limit) + " s");
     }
@@ -358,6 +379,7 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   const std::size_t n = state_.size();
   push_grain(state_, spec, next_id_);
   kernel_->append_grain(n);
+  refresh_derived();
   kernel_->update_neighbours(state_, true);
   kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
   have_last_energy_ = false;
@@ -371,6 +393,7 @@ void Engine::remove_grain(GrainId id) {
   const std::size_t n = state_.size();
   state_.erase(*idx);
   kernel_->erase_grain(*idx, n);
+  refresh_derived();
   kernel_->update_neighbours(state_, true);
   // F(t) without the removed grain, at the same instant (no spring increment).
   kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
@@ -450,23 +473,16 @@ StabilityCertificate Engine::stability() const {
   const std::size_t n = s.size();
   c.grains = static_cast<std::int64_t>(n);
   if (n == 0) return c;
-  double ke = 0, fnet = 0, tnet = 0, rsum = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    double g = norm(effective_gravity(s.density[k]));
-    if (!(g > 0.0)) g = 9.81;  // zero gravity: use standard g as the energy scale
-    const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) +
-                     0.5 * s.inertia[k] * norm2(s.angular_velocity[k]);
-    ke += e / (s.mass[k] * g * s.radius[k]);
-    fnet += norm(s.force[k]);
-    tnet += norm(s.torque[k]);
-    rsum += s.radius[k];
-  }
+  // Force-bearing contacts per grain, and contact-force statistics.
+  std::vector<std::int32_t> z(n, 0);
   double fc = 0;
   std::int64_t nc = 0, nslide = 0;
   const auto& pl = kernel_->pairs;
   for (std::size_t p = 0; p < pl.size(); ++p) {
     if (!(pl.flags[p] & kTouching)) continue;
     ++nc;
+    ++z[pl.i[p]];
+    ++z[pl.j[p]];
     fc += norm(pl.force[p]);
     if (pl.flags[p] & kSliding) ++nslide;
   }
@@ -474,12 +490,35 @@ StabilityCertificate Engine::stability() const {
   for (std::size_t q = 0; q < wc.flags.size(); ++q) {
     if (!(wc.flags[q] & kTouching)) continue;
     ++nc;
+    ++z[q % n];
     fc += norm(wc.force[q]);
     if (wc.flags[q] & kSliding) ++nslide;
   }
+  double ke_all = 0, ke_con = 0, fnet = 0, tnet = 0, rsum = 0;
+  std::int64_t ncon = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double g = norm(effective_gravity(s.density[k]));
+    if (!(g > 0.0)) g = 9.81;  // zero gravity: use standard g as the scale
+    const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) +
+                     0.5 * s.inertia[k] * norm2(s.angular_velocity[k]);
+    const double ratio = e / (s.mass[k] * g * s.radius[k]);
+    ke_all += ratio;
+    if (z[k] >= 2) {
+      ke_con += ratio;
+      ++ncon;
+    } else {
+      ++c.free_grains;
+      c.free_kinetic_ratio = std::max(c.free_kinetic_ratio, ratio);
+    }
+    const double f = norm(s.force[k]);
+    c.max_force_ratio = std::max(c.max_force_ratio, f / (s.mass[k] * g));
+    fnet += f;
+    tnet += norm(s.torque[k]);
+    rsum += s.radius[k];
+  }
   const double dn = static_cast<double>(n);
   c.contacts = nc;
-  c.kinetic_ratio = ke / dn;
+  c.kinetic_ratio = ncon > 0 ? ke_con / static_cast<double>(ncon) : ke_all / dn;
   if (nc == 0) {
     c.unbalanced_force = c.unbalanced_torque = std::numeric_limits<double>::infinity();
     c.sliding_fraction = 0;

@@ -141,6 +141,7 @@ class Engine {
   void ensure_neighbours(bool force_rebuild);
   void compute_forces();
   void check_blowup();
+  void refresh_derived();
 
   Scene scene_;
   GrainState state_;
@@ -149,6 +150,9 @@ class Engine {
   std::int64_t step_ = 0;
   double time_ = 0;
   GrainId next_id_ = 0;
+  // Derived per-grain constants and scratch, not part of the checkpoint.
+  std::vector<double> inv_mass_, inv_inertia_;
+  std::vector<Vec3> v_eval_, w_eval_;
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;

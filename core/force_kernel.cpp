@@ -27,22 +27,24 @@ ForceKernel::ForceKernel(const Scene& scene, double skin)
   if (scene.periodic.y) ly_ = scene.periodic.y_hi - scene.periodic.y_lo;
 }
 
-Vec3 ForceKernel::min_image(Vec3 d) const {
-  // Branches instead of round(): exact, and grains are wrapped every step so
-  // |d| < L always holds.
-  if (lx_ > 0) {
-    if (d.x > 0.5 * lx_) d.x -= lx_;
-    else if (d.x < -0.5 * lx_) d.x += lx_;
+void ForceKernel::refresh_grain_constants(const GrainState& s) {
+  const std::size_t n = s.size();
+  wall_damping_.resize(n);
+  rmin_ = n ? 1e300 : 1.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    wall_damping_[k] = law_.two_zeta_sqrt_kn * std::sqrt(s.mass[k]);
+    rmin_ = std::min(rmin_, s.radius[k]);
   }
-  if (ly_ > 0) {
-    if (d.y > 0.5 * ly_) d.y -= ly_;
-    else if (d.y < -0.5 * ly_) d.y += ly_;
-  }
-  return d;
+}
+
+void ForceKernel::update_neighbours(const GrainState& s, bool force, double max_displacement2) {
+  if (force || !list_valid(s.size()) || max_displacement2 > 0.25 * skin_ * skin_)
+    update_neighbours(s, true);
 }
 
 void ForceKernel::update_neighbours(const GrainState& s, bool force) {
   const std::size_t n = s.size();
+  if (wall_damping_.size() != n) refresh_grain_constants(s);
   if (walls.n != n) {
     // First use: size the wall rows.
     const std::size_t w = scene_.walls.size();
@@ -192,6 +194,11 @@ void ForceKernel::build(const GrainState& s) {
     while (o < pairs.size() && (pairs.i[o] < next.i[p] || (pairs.i[o] == next.i[p] && pairs.j[o] < next.j[p]))) ++o;
     if (o < pairs.size() && pairs.i[o] == next.i[p] && pairs.j[o] == next.j[p]) next.spring[p] = pairs.spring[o];
   }
+  next.damping.resize(total);
+  for (std::size_t p = 0; p < total; ++p) {
+    const double ma = s.mass[next.i[p]], mb = s.mass[next.j[p]];
+    next.damping[p] = law_.two_zeta_sqrt_kn * std::sqrt(ma * mb / (ma + mb));
+  }
   next.force.assign(total, Vec3{});
   next.torque_i.assign(total, Vec3{});
   next.torque_j.assign(total, Vec3{});
@@ -239,18 +246,16 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
       continue;
     }
     const double dist = std::sqrt(dist2);
-    const Vec3 nrm = d / dist;
+    const Vec3 nrm = d * (1.0 / dist);
     const double delta = sum - dist;
-    worst = std::max(worst, delta / std::min(ra, rb));
+    worst = std::max(worst, delta);
     // Lever arms from each centre to the contact point, half the overlap in.
     const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;
     const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
                           cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
     const Vec3 vrel = (v_eval[b] - v_eval[a]) - cross(lb * w_eval[b] + la * w_eval[a], nrm);
-    const double ma = s.mass[a], mb = s.mass[b];
-    const double mstar = ma * mb / (ma + mb);
-    const ContactForce cf =
-        evaluate_contact(law, nrm, delta, vrel_mid, vrel, mstar, dt, pairs.spring[p], update);
+    const ContactForce cf = evaluate_contact(law, nrm, delta, vrel_mid, vrel, pairs.damping[p], dt,
+                                             pairs.spring[p], update);
     pairs.force[p] = cf.force;
     const Vec3 nxt = cross(nrm, cf.tangential);
     pairs.torque_i[p] = la * nxt;
@@ -291,16 +296,15 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
     for (std::size_t w = 0; w < nw; ++w) {
       const Wall& wall = scene_.walls[w];
       const std::size_t slot = w * n + k;
-      Vec3 nrm;  // from the grain centre towards the wall
       double delta;
+      double dx = 0, dy = 0, rho = 0;
       if (wall.kind == Wall::Kind::Plane) {
         delta = r - dot(s.position[k] - wall.point, wall.normal);
-        nrm = -wall.normal;
       } else {
-        const double dx = s.position[k].x - wall.point.x, dy = s.position[k].y - wall.point.y;
-        const double rho = std::sqrt(dx * dx + dy * dy);
+        dx = s.position[k].x - wall.point.x;
+        dy = s.position[k].y - wall.point.y;
+        rho = std::sqrt(dx * dx + dy * dy);
         delta = rho + r - wall.radius;
-        nrm = rho > 0.0 ? Vec3{dx / rho, dy / rho, 0.0} : Vec3{1, 0, 0};
       }
       if (delta <= 0.0) {
         if (update) walls.spring[slot] = Vec3{};
@@ -308,13 +312,17 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
         walls.overlap[slot] = 0.0;
         continue;
       }
-      worst = std::max(worst, delta / r);
+      // Unit normal from the grain centre towards the wall.
+      Vec3 nrm;
+      if (wall.kind == Wall::Kind::Plane) nrm = -wall.normal;
+      else nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
+      worst = std::max(worst, delta);
       const double lever = r - 0.5 * delta;
       // Wall at rest: velocity of the wall relative to the grain's contact point.
       const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
       const Vec3 vrel = -(v_eval[k] + lever * cross(w_eval[k], nrm));
       const ContactForce cf =
-          evaluate_contact(law, nrm, delta, vrel_mid, vrel, m, dt, walls.spring[slot], update);
+          evaluate_contact(law, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt, walls.spring[slot], update);
       f += cf.force;
       tq += lever * cross(nrm, cf.tangential);
       walls.force[slot] = cf.force;
@@ -325,7 +333,7 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
     s.force[k] = f;
     s.torque[k] = tq;
   }
-  max_overlap_fraction_ = worst;
+  max_overlap_fraction_ = worst / rmin_;
 }
 
 void ForceKernel::erase_grain(std::size_t r, std::size_t n_before) {
@@ -339,6 +347,7 @@ void ForceKernel::erase_grain(std::size_t r, std::size_t n_before) {
     next.spring.push_back(pairs.spring[p]);
   }
   pairs = std::move(next);  // reference cleared: the next update rebuilds
+  wall_damping_.clear();    // refreshed at the next update
   // Walls: remove column r of every row.
   const std::size_t nw = scene_.walls.size();
   WallContacts wc;
@@ -374,6 +383,7 @@ void ForceKernel::append_grain(std::size_t n_before) {
   }
   walls = std::move(wc);
   pairs.reference.clear();  // force a rebuild
+  wall_damping_.clear();
 }
 
 }  // namespace jamlab::core

@@ -20,6 +20,7 @@ enum ContactFlag : std::uint8_t { kTouching = 1, kSliding = 2 };
 struct PairList {
   std::vector<std::uint32_t> i, j;   ///< pair members, storage indices
   std::vector<Vec3> spring;          ///< ξ_t per pair
+  std::vector<double> damping;       ///< C_n per pair (from the pair's reduced mass)
   std::vector<Vec3> force;           ///< force on i from j
   std::vector<Vec3> torque_i, torque_j; ///< torques on i and on j
   std::vector<double> overlap;       ///< δ (0 when not touching)
@@ -49,6 +50,17 @@ class ForceKernel {
   /// Rebuild the list if any grain moved more than skin/2 since the last build
   /// (or always when `force`); carries springs of surviving pairs.
   void update_neighbours(const GrainState& s, bool force);
+  /// Rebuild when `max_displacement2` (largest squared displacement since the
+  /// last build, measured by the caller) exceeds (skin/2)², or when forced.
+  void update_neighbours(const GrainState& s, bool force, double max_displacement2);
+  /// Refresh per-grain derived constants (wall damping) after grains change.
+  void refresh_grain_constants(const GrainState& s);
+  /// Squared displacement of grain k since the last build, minimum image.
+  double displacement2(const GrainState& s, std::size_t k) const {
+    return norm2(min_image(s.position[k] - pairs.reference[k]));
+  }
+  /// True when the list is valid for n grains (no forced rebuild pending).
+  bool list_valid(std::size_t n) const { return pairs.reference.size() == n; }
   /// Compute F and τ on every grain into s.force / s.torque.
   /// v_eval/w_eval: velocities at the evaluation time; s.velocity / s.angular_velocity
   /// hold the half-step velocities used for spring increments. When `update` is
@@ -61,10 +73,9 @@ class ForceKernel {
   /// Append an empty slot for a new grain at the end.
   void append_grain(std::size_t n_before);
 
-  /// Largest δ / min(R_i, R_j) seen in the last compute().
+  /// Largest overlap δ in the last compute(), as a fraction of the smallest
+  /// radius present (division-free in the loop; conservative for polydisperse scenes).
   double max_overlap_fraction() const { return max_overlap_fraction_; }
-  /// Storage index pair with the largest overlap fraction in the last compute().
-  std::uint32_t worst_grain() const { return worst_grain_; }
   /// Verlet rebuilds so far.
   std::int64_t builds() const { return builds_; }
 
@@ -73,7 +84,19 @@ class ForceKernel {
 
  private:
   void build(const GrainState& s);
-  Vec3 min_image(Vec3 d) const;
+  Vec3 min_image(Vec3 d) const {
+    // Branches instead of round(): exact, and grains are wrapped every step so
+    // |d| < L always holds.
+    if (lx_ > 0) {
+      if (d.x > 0.5 * lx_) d.x -= lx_;
+      else if (d.x < -0.5 * lx_) d.x += lx_;
+    }
+    if (ly_ > 0) {
+      if (d.y > 0.5 * ly_) d.y -= ly_;
+      else if (d.y < -0.5 * ly_) d.y += ly_;
+    }
+    return d;
+  }
 
   Scene scene_;
   LawConstants law_;
@@ -81,7 +104,8 @@ class ForceKernel {
   double lx_ = 0, ly_ = 0;
   std::int64_t builds_ = 0;
   double max_overlap_fraction_ = 0;
-  std::uint32_t worst_grain_ = 0;
+  double rmin_ = 1.0;
+  std::vector<double> wall_damping_;  ///< C_n per grain for wall contacts (m* = m)
   // Scratch, reused between builds (no allocation in steady state).
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
   std::vector<std::vector<std::uint32_t>> thread_i_, thread_j_;

@@ -11,22 +11,31 @@ struct StabilityThresholds {
   double unbalanced_force = 1.0e-3;  ///< mean |net force| / mean |contact force|
   double unbalanced_torque = 1.0e-3; ///< mean |net torque| / (mean |contact force| · mean R)
   double sliding_fraction = 1.0;     ///< largest admissible fraction of contacts at the Coulomb limit
+  double max_force_ratio = 1.0e-2;   ///< largest |net force| / (m g) of any single grain
 };
 
 /// The measured certificate; all ratios are dimensionless.
 struct StabilityCertificate {
-  double kinetic_ratio = 0;      ///< mean (½mv² + ½Iω²) / (m g R) over grains
+  /// Mean (½mv² + ½Iω²) / (m g R) over constrained grains (>= 2 force-bearing
+  /// contacts). Grains with fewer contacts (a sphere rolling on the floor, a
+  /// rattler) can keep a neutral rolling or spinning mode forever without any
+  /// rolling resistance in the model; they are reported apart.
+  double kinetic_ratio = 0;
   double unbalanced_force = 0;   ///< mean |F_net| / mean |F_contact|
   double unbalanced_torque = 0;  ///< mean |τ_net| / (mean |F_contact| · mean R)
   double sliding_fraction = 0;   ///< sliding contacts / force-bearing contacts
+  double max_force_ratio = 0;    ///< max over grains of |F_net| / (m g): catches a lone falling grain that a mean hides
+  std::int64_t free_grains = 0;  ///< grains with fewer than 2 force-bearing contacts
+  double free_kinetic_ratio = 0; ///< largest kinetic ratio among free grains (informational)
   std::int64_t contacts = 0;     ///< force-bearing grain–grain plus grain–wall contacts
   std::int64_t grains = 0;       ///< grains present
-  bool passed = false;           ///< all four below their thresholds
+  bool passed = false;           ///< every measure within its threshold
 
   /// Evaluate `passed` against thresholds.
   bool check(const StabilityThresholds& t) const {
     return kinetic_ratio <= t.kinetic_ratio && unbalanced_force <= t.unbalanced_force &&
-           unbalanced_torque <= t.unbalanced_torque && sliding_fraction <= t.sliding_fraction;
+           unbalanced_torque <= t.unbalanced_torque && sliding_fraction <= t.sliding_fraction &&
+           max_force_ratio <= t.max_force_ratio;
   }
 };
 
