@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(jamlab VERSION 0.1.0 LANGUAGES CXX)
+project(jamlab VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compile
 
 # Release by default: the main job is a simulation, not a debug session.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -280,7 +280,7 @@ void Engine::step(std::int64_t nsteps) {
     // build is reduced in the same pass (max is order independent).
     const bool list_ok = kern.list_valid(n);
     double disp2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : disp2)
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= scene_.parallel_min_grains)
     for (std::size_t k = 0; k < n; ++k) {
       const Vec3 a = s.force[k] * im[k];
       const Vec3 al = s.torque[k] * ii[k];
@@ -303,7 +303,7 @@ void Engine::step(std::int64_t nsteps) {
     kern.update_neighbours(s, false, disp2);
     kern.compute(s, v_eval_, w_eval_, dt, true);
     bool finite = true;
-#pragma omp parallel for schedule(static) reduction(&& : finite)
+#pragma omp parallel for schedule(static) reduction(&& : finite) if (n >= scene_.parallel_min_grains)
     for (std::size_t k = 0; k < n; ++k) {
       s.velocity[k] += (h * im[k]) * s.force[k];
       s.angular_velocity[k] += (h * ii[k]) * s.torque[k];

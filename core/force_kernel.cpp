@@ -60,7 +60,7 @@ void ForceKernel::update_neighbours(const GrainState& s, bool force) {
     // Max is order independent, so this reduction is deterministic.
     const double limit2 = 0.25 * skin_ * skin_;
     double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= scene_.parallel_min_grains)
     for (std::size_t k = 0; k < n; ++k) {
       const Vec3 d = min_image(s.position[k] - pairs.reference[k]);
       worst = std::max(worst, norm2(d));
@@ -129,7 +129,7 @@ void ForceKernel::build(const GrainState& s) {
   // Candidate pairs; each thread takes a contiguous block of i (static
   // schedule) and the blocks are concatenated in thread order, so the list is
   // sorted by (i, j) whatever the thread count.
-  const int nthreads = omp_get_max_threads();
+  const int nthreads = n >= scene_.parallel_min_grains ? omp_get_max_threads() : 1;
   thread_i_.resize(nthreads);
   thread_j_.resize(nthreads);
 #pragma omp parallel num_threads(nthreads)
@@ -232,7 +232,7 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
 
   // Pass 1: every pair into its own slot (no reductions, no atomics).
   double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= scene_.parallel_min_grains)
   for (std::size_t p = 0; p < np; ++p) {
     const std::uint32_t a = pairs.i[p], b = pairs.j[p];
     const Vec3 d = min_image(s.position[b] - s.position[a]);
@@ -271,7 +271,7 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
   const double rho_f = scene_.fluid.density;
   const double eta = scene_.fluid.viscosity;
   constexpr double pi = 3.14159265358979323846;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= scene_.parallel_min_grains)
   for (std::size_t k = 0; k < n; ++k) {
     const double m = s.mass[k];
     const double r = s.radius[k];

@@ -84,6 +84,9 @@ struct Scene {
   Periodicity periodic;           ///< periodic x / y
   Integration integration;        ///< time step and safety
   int threads = 0;                ///< OpenMP threads; 0 = OpenMP default
+  /// Scenes with fewer grains run every loop on one thread, where a step costs
+  /// less than an OpenMP fork/join. Results never depend on it (rule 3).
+  std::size_t parallel_min_grains = 256;
 };
 
 /// One grain to add: a sphere for now (shape 0).

@@ -6,7 +6,11 @@ include(GoogleTest)
 function(jamlab_add_gtest name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main jamlab_experiments)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # One OpenMP thread per test unless a test asks for more (scene.threads):
+  # ctest runs tests side by side, and spinning OpenMP barriers on an
+  # oversubscribed machine cost more than the threads gain.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 foreach(sub unit validation ledger)
