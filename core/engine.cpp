@@ -262,6 +262,7 @@ void Engine::refresh_derived() {
 }
 
 void Engine::step(std::int64_t nsteps) {
+  if (nsteps <= 0) return;
   ThreadScope ts(scene_.threads);
   const std::size_t n = state_.size();
   if (inv_mass_.size() != n) refresh_derived();
@@ -271,56 +272,57 @@ void Engine::step(std::int64_t nsteps) {
   const double lx = pb.x_hi - pb.x_lo, ly = pb.y_hi - pb.y_lo;
   GrainState& s = state_;
   ForceKernel& kern = *kernel_;
+  Vec3* const pos = s.position.data();
+  Vec3* const vel = s.velocity.data();
+  Vec3* const omg = s.angular_velocity.data();
+  const Vec3* const frc = s.force.data();
+  const Vec3* const trq = s.torque.data();
   Vec3* const v_eval = v_eval_.data();
   Vec3* const w_eval = w_eval_.data();
   const double* const im = inv_mass_.data();
   const double* const ii = inv_inertia_.data();
-  for (std::int64_t it = 0; it < nsteps; ++it) {
-    // Half kick, drift, wrap; the largest displacement since the last list
-    // build is reduced in the same pass (max is order independent).
-    const bool list_ok = kern.list_valid(n);
-    double disp2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= scene_.parallel_min_grains)
-    for (std::size_t k = 0; k < n; ++k) {
-      const Vec3 a = s.force[k] * im[k];
-      const Vec3 al = s.torque[k] * ii[k];
-      s.velocity[k] += h * a;           // v(t + dt/2)
-      s.angular_velocity[k] += h * al;  // ω(t + dt/2)
-      v_eval[k] = s.velocity[k] + h * a;          // predicted v(t + dt)
-      w_eval[k] = s.angular_velocity[k] + h * al; // predicted ω(t + dt)
-      Vec3& p = s.position[k];
-      p += dt * s.velocity[k];
-      if (pb.x) {
-        if (p.x < pb.x_lo) { p.x += lx; --s.image_x[k]; }
-        else if (p.x >= pb.x_hi) { p.x -= lx; ++s.image_x[k]; }
-      }
-      if (pb.y) {
-        if (p.y < pb.y_lo) { p.y += ly; --s.image_y[k]; }
-        else if (p.y >= pb.y_hi) { p.y -= ly; ++s.image_y[k]; }
-      }
-      if (list_ok) disp2 = std::max(disp2, kern.displacement2(s, k));
+  const std::int64_t check = scene_.integration.blowup_check_interval;
+  const bool par = n >= scene_.parallel_min_grains;
+
+  // Half kick, drift, wrap for grain k; returns its squared displacement
+  // since the last list build (0 when the list is to be rebuilt anyway).
+  auto kick_drift = [&](std::size_t k, bool list_ok) __attribute__((always_inline)) {
+    const Vec3 a = frc[k] * im[k];
+    const Vec3 al = trq[k] * ii[k];
+    vel[k] += h * a;              // v(t + dt/2)
+    omg[k] += h * al;             // ω(t + dt/2)
+    v_eval[k] = vel[k] + h * a;   // predicted v(t + dt) for the dashpots
+    w_eval[k] = omg[k] + h * al;  // predicted ω(t + dt)
+    Vec3& p = pos[k];
+    p += dt * vel[k];
+    if (pb.x) {
+      if (p.x < pb.x_lo) { p.x += lx; --s.image_x[k]; }
+      else if (p.x >= pb.x_hi) { p.x -= lx; ++s.image_x[k]; }
     }
+    if (pb.y) {
+      if (p.y < pb.y_lo) { p.y += ly; --s.image_y[k]; }
+      else if (p.y >= pb.y_hi) { p.y -= ly; ++s.image_y[k]; }
+    }
+    return list_ok ? kern.displacement2(s, k) : 0.0;
+  };
+  // Closing half kick for grain k; false if anything is non-finite.
+  auto kick = [&](std::size_t k) __attribute__((always_inline)) {
+    vel[k] += (h * im[k]) * frc[k];
+    omg[k] += (h * ii[k]) * trq[k];
+    return is_finite(vel[k]) && is_finite(omg[k]) && is_finite(pos[k]);
+  };
+
+  double disp2 = 0.0;
+  {
+    const bool list_ok = kern.list_valid(n);
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (par)
+    for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, kick_drift(k, list_ok));
+  }
+  for (std::int64_t it = 0; it < nsteps; ++it) {
     kern.update_neighbours(s, false, disp2);
     kern.compute(s, v_eval_, w_eval_, dt, true);
-    bool finite = true;
-#pragma omp parallel for schedule(static) reduction(&& : finite) if (n >= scene_.parallel_min_grains)
-    for (std::size_t k = 0; k < n; ++k) {
-      s.velocity[k] += (h * im[k]) * s.force[k];
-      s.angular_velocity[k] += (h * ii[k]) * s.torque[k];
-      finite = finite && is_finite(s.velocity[k]) && is_finite(s.angular_velocity[k]) &&
-               is_finite(s.position[k]);
-    }
     ++step_;
     time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
-    if (!finite) {
-      for (std::size_t k = 0; k < n; ++k) {
-        if (!is_finite(s.velocity[k]) || !is_finite(s.angular_velocity[k]) || !is_finite(s.position[k]))
-          throw Error(ErrorKind::BlowUp, "blow-up at step " + std::to_string(step_) + ": grain " +
-                                             std::to_string(s.id[k]) +
-                                             " has a non-finite position or velocity (dt " + fmt(dt_) +
-                                             " s, stability limit " + fmt(limits().stability_limit) + " s)");
-      }
-    }
     if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
       throw Error(ErrorKind::BlowUp,
                   "blow-up at step " + std::to_string(step_) + ": overlap reached " +
@@ -328,7 +330,41 @@ void Engine::step(std::int64_t nsteps) {
                       fmt(scene_.integration.max_overlap_fraction) + "); dt " + fmt(dt_) +
                       " s, stability limit " + fmt(limits().stability_limit) + " s");
     }
-    if (step_ % scene_.integration.blowup_check_interval == 0) check_blowup();
+    // The closing kick of this step and the opening kick and drift of the
+    // next share one pass over the grains (same arithmetic as two passes),
+    // except after the last step and where the energy check needs the
+    // full-step velocities.
+    const bool fuse = it + 1 < nsteps && step_ % check != 0;
+    bool finite = true;
+    disp2 = 0.0;
+    if (fuse) {
+      const bool list_ok = kern.list_valid(n);
+#pragma omp parallel for schedule(static) reduction(&& : finite) reduction(max : disp2) if (par)
+      for (std::size_t k = 0; k < n; ++k) {
+        finite = kick(k) && finite;
+        disp2 = std::max(disp2, kick_drift(k, list_ok));
+      }
+    } else {
+#pragma omp parallel for schedule(static) reduction(&& : finite) if (par)
+      for (std::size_t k = 0; k < n; ++k) finite = kick(k) && finite;
+    }
+    if (!finite) {
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!is_finite(vel[k]) || !is_finite(omg[k]) || !is_finite(pos[k]))
+          throw Error(ErrorKind::BlowUp, "blow-up at step " + std::to_string(step_) + ": grain " +
+                                             std::to_string(s.id[k]) +
+                                             " has a non-finite position or velocity (dt " + fmt(dt_) +
+                                             " s, stability limit " + fmt(limits().stability_limit) + " s)");
+      }
+    }
+    if (!fuse) {
+      if (step_ % check == 0) check_blowup();
+      if (it + 1 < nsteps) {
+        const bool list_ok = kern.list_valid(n);
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (par)
+        for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, kick_drift(k, list_ok));
+      }
+    }
   }
 }
 

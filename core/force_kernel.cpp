@@ -188,11 +188,24 @@ void ForceKernel::build(const GrainState& s) {
     next.i.insert(next.i.end(), thread_i_[t].begin(), thread_i_[t].end());
     next.j.insert(next.j.end(), thread_j_[t].begin(), thread_j_[t].end());
   }
+  // Carry spring, flags and overlap: an open contact is recognised by its
+  // flags, so they must travel with the spring.
   next.spring.assign(total, Vec3{});
+  next.overlap.assign(total, 0.0);
+  next.flags.assign(total, 0);
+  const bool have_flags = pairs.flags.size() == pairs.size();  // false only before the first build
   std::size_t o = 0;
   for (std::size_t p = 0; p < total && o < pairs.size(); ++p) {
     while (o < pairs.size() && (pairs.i[o] < next.i[p] || (pairs.i[o] == next.i[p] && pairs.j[o] < next.j[p]))) ++o;
-    if (o < pairs.size() && pairs.i[o] == next.i[p] && pairs.j[o] == next.j[p]) next.spring[p] = pairs.spring[o];
+    if (o < pairs.size() && pairs.i[o] == next.i[p] && pairs.j[o] == next.j[p]) {
+      next.spring[p] = pairs.spring[o];
+      if (have_flags) {
+        next.flags[p] = pairs.flags[o];
+        next.overlap[p] = pairs.overlap[o];
+      } else if (!(pairs.spring[o] == Vec3{})) {
+        next.flags[p] = kTouching;  // after an erase: a non-zero spring means a live contact
+      }
+    }
   }
   next.damping.resize(total);
   for (std::size_t p = 0; p < total; ++p) {
@@ -202,8 +215,6 @@ void ForceKernel::build(const GrainState& s) {
   next.force.assign(total, Vec3{});
   next.torque_i.assign(total, Vec3{});
   next.torque_j.assign(total, Vec3{});
-  next.overlap.assign(total, 0.0);
-  next.flags.assign(total, 0);
   next.reference = std::move(pairs.reference);
 
   // Per-grain CSR in ascending pair order.
@@ -224,63 +235,146 @@ void ForceKernel::build(const GrainState& s) {
   pairs = std::move(next);
 }
 
-void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
-                          const std::vector<Vec3>& w_eval, double dt, bool update) {
-  const std::size_t n = s.size();
-  const std::size_t np = pairs.size();
-  const LawConstants law = law_;
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
 
-  // Pass 1: every pair into its own slot (no reductions, no atomics).
-  double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= scene_.parallel_min_grains)
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::uint32_t a = pairs.i[p], b = pairs.j[p];
-    const Vec3 d = min_image(s.position[b] - s.position[a]);
-    const double ra = s.radius[a], rb = s.radius[b];
-    const double dist2 = norm2(d);
-    const double sum = ra + rb;
-    if (dist2 >= sum * sum) {
-      if (update) pairs.spring[p] = Vec3{};
+[[gnu::always_inline]] inline ForceKernel::PairResult ForceKernel::evaluate_pair(const GrainState& s, const Vec3* v_eval,
+                                                   const Vec3* w_eval, double dt, bool update,
+                                                   std::size_t p) {
+  PairResult r;
+  const std::uint32_t a = pairs.i[p], b = pairs.j[p];
+  const Vec3 d = min_image(s.position[b] - s.position[a]);
+  const double ra = s.radius[a], rb = s.radius[b];
+  const double dist2 = norm2(d);
+  const double sum = ra + rb;
+  if (dist2 >= sum * sum) {
+    // Open contact: reset its history once, then leave the slot untouched.
+    // (An open contact has no history even in a pure evaluation.)
+    if (pairs.flags[p]) {
+      pairs.spring[p] = Vec3{};
       pairs.flags[p] = 0;
       pairs.overlap[p] = 0.0;
-      continue;
     }
-    const double dist = std::sqrt(dist2);
-    const Vec3 nrm = d * (1.0 / dist);
-    const double delta = sum - dist;
-    worst = std::max(worst, delta);
-    // Lever arms from each centre to the contact point, half the overlap in.
-    const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;
-    const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
-                          cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
-    const Vec3 vrel = (v_eval[b] - v_eval[a]) - cross(lb * w_eval[b] + la * w_eval[a], nrm);
-    const ContactForce cf = evaluate_contact(law, nrm, delta, vrel_mid, vrel, pairs.damping[p], dt,
-                                             pairs.spring[p], update);
-    pairs.force[p] = cf.force;
-    const Vec3 nxt = cross(nrm, cf.tangential);
-    pairs.torque_i[p] = la * nxt;
-    pairs.torque_j[p] = lb * nxt;
-    pairs.overlap[p] = delta;
-    pairs.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+    return r;
   }
+  const double dist = std::sqrt(dist2);
+  const Vec3 nrm = d * (1.0 / dist);
+  const double delta = sum - dist;
+  // Lever arms from each centre to the contact point, half the overlap in.
+  const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;
+  const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
+                        cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
+  const Vec3 vrel = (v_eval[b] - v_eval[a]) - cross(lb * w_eval[b] + la * w_eval[a], nrm);
+  const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, pairs.damping[p], dt,
+                                           pairs.spring[p], update);
+  const Vec3 nxt = cross(nrm, cf.tangential);
+  r.touching = true;
+  r.force = cf.force;
+  r.torque_i = la * nxt;
+  r.torque_j = lb * nxt;
+  r.overlap = delta;
+  pairs.force[p] = cf.force;
+  pairs.overlap[p] = delta;
+  pairs.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+  return r;
+}
 
-  // Pass 2: per grain, in storage (= id) order, a fixed summation order:
-  // body force, drag, pairs in ascending pair index, walls in scene order.
-  const std::size_t nw = scene_.walls.size();
-  const Vec3 g = scene_.gravity;
+[[gnu::always_inline]] inline void ForceKernel::body_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval,
+                              std::size_t k, Vec3& f, Vec3& tq) const {
+  const double m = s.mass[k];
   const double rho_f = scene_.fluid.density;
   const double eta = scene_.fluid.viscosity;
-  constexpr double pi = 3.14159265358979323846;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= scene_.parallel_min_grains)
-  for (std::size_t k = 0; k < n; ++k) {
-    const double m = s.mass[k];
+  f = (rho_f > 0.0 ? m * (1.0 - rho_f / s.density[k]) : m) * scene_.gravity;
+  tq = Vec3{};
+  if (eta > 0.0) {
     const double r = s.radius[k];
-    Vec3 f = (rho_f > 0.0 ? m * (1.0 - rho_f / s.density[k]) : m) * g;
-    Vec3 tq{};
-    if (eta > 0.0) {
-      f -= (6.0 * pi * eta * r) * v_eval[k];
-      tq -= (8.0 * pi * eta * r * r * r) * w_eval[k];
+    f -= (6.0 * kPi * eta * r) * v_eval[k];
+    tq -= (8.0 * kPi * eta * r * r * r) * w_eval[k];
+  }
+}
+
+[[gnu::always_inline]] inline double ForceKernel::wall_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval,
+                                double dt, bool update, std::size_t k, Vec3& f, Vec3& tq) {
+  const std::size_t n = s.size();
+  const std::size_t nw = scene_.walls.size();
+  const double r = s.radius[k];
+  double worst = 0.0;
+  for (std::size_t w = 0; w < nw; ++w) {
+    const Wall& wall = scene_.walls[w];
+    const std::size_t slot = w * n + k;
+    double delta;
+    Vec3 nrm;  // unit normal from the grain centre towards the wall
+    if (wall.kind == Wall::Kind::Plane) {
+      delta = r - dot(s.position[k] - wall.point, wall.normal);
+      nrm = -wall.normal;
+    } else {
+      const double dx = s.position[k].x - wall.point.x, dy = s.position[k].y - wall.point.y;
+      const double rho2 = dx * dx + dy * dy;
+      const double inner = wall.radius - r;
+      // Square-root-free rejection of grains clear of the cylinder.
+      if (inner > 0.0 && rho2 <= inner * inner) {
+        delta = 0.0;
+      } else {
+        const double rho = std::sqrt(rho2);
+        delta = rho + r - wall.radius;
+        nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
+      }
     }
+    if (delta <= 0.0) {
+      if (walls.flags[slot]) {
+        walls.spring[slot] = Vec3{};
+        walls.flags[slot] = 0;
+        walls.overlap[slot] = 0.0;
+      }
+      continue;
+    }
+    worst = std::max(worst, delta);
+    const double lever = r - 0.5 * delta;
+    // Wall at rest: velocity of the wall relative to the grain's contact point.
+    const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
+    const Vec3 vrel = -(v_eval[k] + lever * cross(w_eval[k], nrm));
+    const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt,
+                                             walls.spring[slot], update);
+    f += cf.force;
+    tq += lever * cross(nrm, cf.tangential);
+    walls.force[slot] = cf.force;
+    walls.overlap[slot] = delta;
+    walls.normal[slot] = nrm;
+    walls.flags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+  }
+  return worst;
+}
+
+void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval_vec,
+                          const std::vector<Vec3>& w_eval_vec, double dt, bool update) {
+  const std::size_t n = s.size();
+  const std::size_t np = pairs.size();
+  const Vec3* const v_eval = v_eval_vec.data();
+  const Vec3* const w_eval = w_eval_vec.data();
+  Vec3* const force = s.force.data();
+  Vec3* const torque = s.torque.data();
+  double worst = 0.0;
+
+  // Pass 1 evaluates every pair into its own slot; pass 2 lets each grain
+  // gather its sum in a fixed order: body force and drag, its pairs in
+  // ascending pair index, then its walls in scene order. No reductions over
+  // forces, no atomics: identical bits for any thread count. (A serial
+  // variant that scatters pair forces directly in pair order gives the same
+  // bits but measured 40% slower on the benchmark scene, so there is one path.)
+  const bool par = n >= scene_.parallel_min_grains;
+#pragma omp parallel for schedule(static) reduction(max : worst) if (par)
+  for (std::size_t p = 0; p < np; ++p) {
+    const PairResult r = evaluate_pair(s, v_eval, w_eval, dt, update, p);
+    if (!r.touching) continue;
+    worst = std::max(worst, r.overlap);
+    pairs.torque_i[p] = r.torque_i;
+    pairs.torque_j[p] = r.torque_j;
+  }
+#pragma omp parallel for schedule(static) reduction(max : worst) if (par)
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 f, tq;
+    body_forces(s, v_eval, w_eval, k, f, tq);
     for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
       const std::uint32_t code = pairs.grain_entry[e];
       const std::uint32_t p = code >> 1;
@@ -293,45 +387,9 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval,
         tq += pairs.torque_i[p];
       }
     }
-    for (std::size_t w = 0; w < nw; ++w) {
-      const Wall& wall = scene_.walls[w];
-      const std::size_t slot = w * n + k;
-      double delta;
-      double dx = 0, dy = 0, rho = 0;
-      if (wall.kind == Wall::Kind::Plane) {
-        delta = r - dot(s.position[k] - wall.point, wall.normal);
-      } else {
-        dx = s.position[k].x - wall.point.x;
-        dy = s.position[k].y - wall.point.y;
-        rho = std::sqrt(dx * dx + dy * dy);
-        delta = rho + r - wall.radius;
-      }
-      if (delta <= 0.0) {
-        if (update) walls.spring[slot] = Vec3{};
-        walls.flags[slot] = 0;
-        walls.overlap[slot] = 0.0;
-        continue;
-      }
-      // Unit normal from the grain centre towards the wall.
-      Vec3 nrm;
-      if (wall.kind == Wall::Kind::Plane) nrm = -wall.normal;
-      else nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
-      worst = std::max(worst, delta);
-      const double lever = r - 0.5 * delta;
-      // Wall at rest: velocity of the wall relative to the grain's contact point.
-      const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
-      const Vec3 vrel = -(v_eval[k] + lever * cross(w_eval[k], nrm));
-      const ContactForce cf =
-          evaluate_contact(law, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt, walls.spring[slot], update);
-      f += cf.force;
-      tq += lever * cross(nrm, cf.tangential);
-      walls.force[slot] = cf.force;
-      walls.overlap[slot] = delta;
-      walls.normal[slot] = nrm;
-      walls.flags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
-    }
-    s.force[k] = f;
-    s.torque[k] = tq;
+    worst = std::max(worst, wall_forces(s, v_eval, w_eval, dt, update, k, f, tq));
+    force[k] = f;
+    torque[k] = tq;
   }
   max_overlap_fraction_ = worst / rmin_;
 }
@@ -345,6 +403,8 @@ void ForceKernel::erase_grain(std::size_t r, std::size_t n_before) {
     next.i.push_back(pairs.i[p] - (pairs.i[p] > r ? 1 : 0));
     next.j.push_back(pairs.j[p] - (pairs.j[p] > r ? 1 : 0));
     next.spring.push_back(pairs.spring[p]);
+    next.flags.push_back(pairs.flags[p]);
+    next.overlap.push_back(pairs.overlap[p]);
   }
   pairs = std::move(next);  // reference cleared: the next update rebuilds
   wall_damping_.clear();    // refreshed at the next update

@@ -83,7 +83,19 @@ class ForceKernel {
   WallContacts walls;    ///< grain–wall history
 
  private:
+  /// Result of one grain–grain evaluation.
+  struct PairResult {
+    bool touching = false;
+    Vec3 force, torque_i, torque_j;
+    double overlap = 0;
+  };
   void build(const GrainState& s);
+  PairResult evaluate_pair(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval, double dt,
+                           bool update, std::size_t p);
+  void body_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval, std::size_t k,
+                   Vec3& f, Vec3& tq) const;
+  double wall_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval, double dt,
+                     bool update, std::size_t k, Vec3& f, Vec3& tq);
   Vec3 min_image(Vec3 d) const {
     // Branches instead of round(): exact, and grains are wrapped every step so
     // |d| < L always holds.

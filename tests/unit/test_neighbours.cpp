@@ -58,6 +58,13 @@ TEST(Neighbours, ContactsMatchBruteForceThroughRebuilds) {
     for (const auto& c : e.contacts())
       if (c.j >= 0) got.insert({c.i, static_cast<std::size_t>(c.j)});
     ASSERT_EQ(got, expect) << "after " << e.step_count() << " steps";
+    // A spring exists only on a touching pair: history is reset when a
+    // contact opens, including across list rebuilds.
+    for (const auto& sp : e.checkpoint().pair_springs) {
+      const auto pr = std::make_pair(*e.index_of(sp.id_a), *e.index_of(sp.id_b));
+      ASSERT_TRUE(expect.count(pr)) << "stale spring on open pair " << sp.id_a << "-" << sp.id_b
+                                    << " after " << e.step_count() << " steps";
+    }
     checked += static_cast<std::int64_t>(expect.size());
   }
   EXPECT_GT(checked, 100);  // the scene really had contacts to check
