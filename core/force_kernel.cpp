@@ -213,8 +213,7 @@ void ForceKernel::build(const GrainState& s) {
     next.damping[p] = law_.two_zeta_sqrt_kn * std::sqrt(ma * mb / (ma + mb));
   }
   next.force.assign(total, Vec3{});
-  next.torque_i.assign(total, Vec3{});
-  next.torque_j.assign(total, Vec3{});
+  next.moment.assign(total, Vec3{});
   next.reference = std::move(pairs.reference);
 
   // Per-grain CSR in ascending pair order.
@@ -271,8 +270,7 @@ constexpr double kPi = 3.14159265358979323846;
   const Vec3 nxt = cross(nrm, cf.tangential);
   r.touching = true;
   r.force = cf.force;
-  r.torque_i = la * nxt;
-  r.torque_j = lb * nxt;
+  r.moment = nxt;
   r.overlap = delta;
   pairs.force[p] = cf.force;
   pairs.overlap[p] = delta;
@@ -368,8 +366,7 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval_vec,
     const PairResult r = evaluate_pair(s, v_eval, w_eval, dt, update, p);
     if (!r.touching) continue;
     worst = std::max(worst, r.overlap);
-    pairs.torque_i[p] = r.torque_i;
-    pairs.torque_j[p] = r.torque_j;
+    pairs.moment[p] = r.moment;
   }
 #pragma omp parallel for schedule(static) reduction(max : worst) if (par)
   for (std::size_t k = 0; k < n; ++k) {
@@ -379,13 +376,14 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval_vec,
       const std::uint32_t code = pairs.grain_entry[e];
       const std::uint32_t p = code >> 1;
       if (!(pairs.flags[p] & kTouching)) continue;
+      // Lever arm R - δ/2, recomputed exactly as the pair kernel computes it.
+      const double lever = s.radius[k] - 0.5 * pairs.overlap[p];
       if (code & 1u) {
         f -= pairs.force[p];
-        tq += pairs.torque_j[p];
       } else {
         f += pairs.force[p];
-        tq += pairs.torque_i[p];
       }
+      tq += lever * pairs.moment[p];
     }
     worst = std::max(worst, wall_forces(s, v_eval, w_eval, dt, update, k, f, tq));
     force[k] = f;

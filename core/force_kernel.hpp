@@ -22,7 +22,7 @@ struct PairList {
   std::vector<Vec3> spring;          ///< ξ_t per pair
   std::vector<double> damping;       ///< C_n per pair (from the pair's reduced mass)
   std::vector<Vec3> force;           ///< force on i from j
-  std::vector<Vec3> torque_i, torque_j; ///< torques on i and on j
+  std::vector<Vec3> moment;          ///< n × F_t per pair: torque on i is (R_i - δ/2) moment, on j (R_j - δ/2) moment
   std::vector<double> overlap;       ///< δ (0 when not touching)
   std::vector<std::uint8_t> flags;   ///< ContactFlag bits
   std::vector<std::uint32_t> grain_start; ///< CSR offsets, size n+1
@@ -86,7 +86,8 @@ class ForceKernel {
   /// Result of one grain–grain evaluation.
   struct PairResult {
     bool touching = false;
-    Vec3 force, torque_i, torque_j;
+    Vec3 force;   ///< force on i
+    Vec3 moment;  ///< n × F_t; torque on each grain is its lever arm (R - δ/2) times this
     double overlap = 0;
   };
   void build(const GrainState& s);

@@ -37,9 +37,13 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 /// Euclidean norm.
 inline double norm(const Vec3& a) { return std::sqrt(norm2(a)); }
-/// True when every component is finite (no NaN, no infinity).
+/// True when every component is finite (no NaN, no infinity). One test on the
+/// sum: a NaN or infinity in any component makes s - s NaN. (Three finite
+/// components near DBL_MAX could overflow the sum and read as non-finite;
+/// for a grain's position or velocity that is a blow-up anyway.)
 inline bool is_finite(const Vec3& a) {
-  return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+  const double s = a.x + a.y + a.z;
+  return s - s == 0.0;
 }
 
 /// Unit quaternion, scalar first (w, x, y, z), as H5MD stores orientations.
