@@ -16,6 +16,7 @@ packages=(
   libcli11-dev             # the jamlab command line
   libxxhash-dev            # XXH3-128 state hashes
   librandom123-dev         # Philox counter-based RNG
+  python3-h5py             # tests/ledger: h5py reads a ledger
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(lammps)

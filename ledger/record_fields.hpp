@@ -1,0 +1,53 @@
+#pragma once
+/// \file record_fields.hpp
+/// Internal: the one list of step-record fields, visited in a fixed order by
+/// the step-file writer/reader, the index table and record comparison, so the
+/// three can never disagree. Names are the HDF5 attribute / column names.
+#include "ledger/record.hpp"
+
+namespace jamlab::ledger::detail {
+
+/// Call f(name, r.member...) for every field of one or more records, in index
+/// column order. Members are std::int64_t, std::uint64_t, double, bool,
+/// Hash128 or (last three) std::string. `parameters` is not visited: it is a
+/// dataset of its own (see step_file.cpp).
+template <class F, class... Rec>
+void visit_record_fields(F&& f, Rec&... r) {
+  f("step", r.step...);
+  f("parent_step", r.parent_step...);
+  f("parent_hash", r.parent_hash...);
+  f("step_hash", r.step_hash...);
+  f("state_hash", r.state_hash...);
+  f("grains", r.grains...);
+  f("integrator_step", r.integrator_step...);
+  f("time", r.time...);
+  f("removed_id", r.removed_id...);
+  f("removed_z", r.removed_z...);
+  f("phi_before", r.phi_before...);
+  f("phi_after", r.phi_after...);
+  f("displacement_avg", r.displacement_avg...);
+  f("mean_z", r.mean_z...);
+  f("chi_theta", r.chi_theta...);
+  f("chi_theta_normalised", r.chi_theta_normalised...);
+  f("s2", r.s2...);
+  f("q_eigenvalue_1", r.q_eigenvalues[0]...);
+  f("q_eigenvalue_2", r.q_eigenvalues[1]...);
+  f("q_eigenvalue_3", r.q_eigenvalues[2]...);
+  f("relaxation_steps", r.relaxation_steps...);
+  f("simulated_time", r.simulated_time...);
+  f("wall_time", r.wall_time...);
+  f("kinetic_ratio", r.certificate.kinetic_ratio...);
+  f("unbalanced_force", r.certificate.unbalanced_force...);
+  f("unbalanced_torque", r.certificate.unbalanced_torque...);
+  f("sliding_fraction", r.certificate.sliding_fraction...);
+  f("contacts", r.certificate.contacts...);
+  f("certificate_passed", r.certificate.passed...);
+  f("hit_step_limit", r.certificate.hit_step_limit...);
+  f("rng_seed", r.rng.seed...);
+  f("rng_purpose", r.rng.purpose...);
+  f("code_revision", r.code_revision...);
+  f("build", r.build...);
+  f("committed_at", r.committed_at...);
+}
+
+}  // namespace jamlab::ledger::detail

@@ -1,0 +1,341 @@
+#include "ledger/step_file.hpp"
+
+#include <cstring>
+#include <type_traits>
+
+#include "ledger/file_seal.hpp"
+#include "ledger/h5_util.hpp"
+#include "ledger/record_fields.hpp"
+#include "ledger/step_hash.hpp"
+
+namespace jamlab::ledger::detail {
+
+// The arrays are written straight from core's vectors: these layouts are what
+// the file format says (3 or 4 packed doubles, scalar-first quaternions).
+static_assert(sizeof(core::Vec3) == 3 * sizeof(double) && std::is_trivially_copyable_v<core::Vec3>);
+static_assert(sizeof(core::Quat) == 4 * sizeof(double) && offsetof(core::Quat, w) == 0);
+static_assert(sizeof(core::GrainId) == 8);
+
+namespace {
+using h5::Type;
+const char* kGrains = "/particles/grains";
+
+/// An H5MD time-dependent element with one frame: group NAME with value[1][N](...), step, time.
+void write_element(hid_t grains, const std::string& name, Type type, const void* data, hsize_t n, hsize_t width,
+                   const char* unit, bool first, bool fill = false) {
+  h5::Handle g = h5::create_group(grains, name);
+  std::vector<hsize_t> dims = {1, n};
+  if (width > 1) dims.push_back(width);
+  h5::DatasetOptions opt;
+  opt.fill_minus_one = fill;
+  h5::write_array(g.get(), "value", type, data, dims, opt);
+  if (unit) {
+    h5::Handle d = h5::check(H5Dopen2(g.get(), "value", H5P_DEFAULT), h5::Handle::Kind::Dataset, name, "open value");
+    h5::write_attr(d.get(), "unit", std::string(unit));
+  }
+  if (!first) {
+    // H5MD: elements sampled together share step and time by hard links.
+    h5::hard_link(g.get(), std::string(kGrains) + "/position/step", "step");
+    h5::hard_link(g.get(), std::string(kGrains) + "/position/time", "time");
+  }
+}
+
+void write_record(hid_t file, const StepRecord& rec) {
+  h5::Handle g = h5::create_group(file, "record");
+  visit_record_fields(
+      [&](const char* name, const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) h5::write_attr_bool(g.get(), name, v);
+        else if constexpr (std::is_same_v<T, Hash128>) h5::write_attr(g.get(), name, v.hex());
+        else h5::write_attr(g.get(), name, v);
+      },
+      rec);
+  h5::write_text(g.get(), "parameters", rec.parameters);
+}
+
+StepRecord read_record(hid_t file) {
+  StepRecord rec;
+  const std::string o = "/record";
+  h5::Handle g = h5::open_group(file, "record");
+  visit_record_fields(
+      [&](const char* name, auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) v = h5::read_attr_bool(g.get(), name, o);
+        else if constexpr (std::is_same_v<T, Hash128>) {
+          if (!parse_hash(h5::read_attr_str(g.get(), name, o), v))
+            throw h5::Failure(o + "/" + name, "malformed hash");
+        } else if constexpr (std::is_same_v<T, std::string>) v = h5::read_attr_str(g.get(), name, o);
+        else if constexpr (std::is_same_v<T, double>) v = h5::read_attr_f64(g.get(), name, o);
+        else if constexpr (std::is_same_v<T, std::int64_t>) v = h5::read_attr_i64(g.get(), name, o);
+        else v = h5::read_attr_u64(g.get(), name, o);
+      },
+      rec);
+  rec.parameters = h5::read_text(g.get(), "parameters", o + "/parameters");
+  return rec;
+}
+
+StepIdentity read_identity(hid_t file) {
+  const std::int32_t fmt = h5::read_attr_i32(file, "jamlab_format", "/");
+  if (fmt != seal::kFormatVersion)
+    throw h5::Failure("/ attribute jamlab_format", "format " + std::to_string(fmt) + " disagrees with the seal");
+  if (h5::read_attr_str(file, "jamlab_kind", "/") != "step")
+    throw h5::Failure("/ attribute jamlab_kind", "not a step file");
+  StepIdentity id;
+  id.ledger_id = h5::read_attr_str(file, "ledger_id", "/");
+  id.step = h5::read_attr_i64(file, "step", "/");
+  id.has_contact_number = h5::exists(file, "/particles/grains/contact_number");
+  id.has_displacement = h5::exists(file, "/particles/grains/displacement");
+  return id;
+}
+
+/// Translate an HDF5 failure into a FileError for `display`.
+[[noreturn]] void rethrow(const h5::Failure& e, const std::string& display) {
+  throw FileError(ErrorKind::Damaged, display, e.object.empty() ? "/" : e.object, e.what());
+}
+}  // namespace
+
+void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp, const StepRecord& rec,
+                     const GrainObservables& obs, const StepMeta& meta) {
+  h5::init();
+  const auto& g = cp.grains;
+  const hsize_t n = g.size();
+  try {
+    h5::Handle f = h5::create_file(p, seal::kStepUserblock);
+    h5::write_attr(f.get(), "jamlab_format", static_cast<std::int32_t>(seal::kFormatVersion));
+    h5::write_attr(f.get(), "jamlab_kind", std::string("step"));
+    h5::write_attr(f.get(), "ledger_id", meta.ledger_id);
+    h5::write_attr(f.get(), "step", rec.step);
+
+    // --- /h5md: what generic H5MD readers check first.
+    {
+      h5::Handle m = h5::create_group(f.get(), "h5md");
+      h5::write_attr(m.get(), "version", std::vector<std::int32_t>{1, 1});
+      h5::Handle a = h5::create_group(m.get(), "author");
+      h5::write_attr(a.get(), "name", meta.author.empty() ? std::string("unknown") : meta.author);
+      h5::Handle c = h5::create_group(m.get(), "creator");
+      h5::write_attr(c.get(), "name", std::string("jamlab"));
+      h5::write_attr(c.get(), "version", meta.creator_version);
+      h5::Handle mods = h5::create_group(m.get(), "modules");
+      h5::Handle u = h5::create_group(mods.get(), "units");
+      h5::write_attr(u.get(), "version", std::vector<std::int32_t>{1, 0});
+      h5::write_attr(u.get(), "system", std::string("SI"));
+      h5::Handle d = h5::create_group(mods.get(), "dem");
+      h5::write_attr(d.get(), "version", std::vector<std::int32_t>{1, 0});
+    }
+
+    // --- /particles/grains: the H5MD particle group (one frame).
+    {
+      h5::Handle parts = h5::create_group(f.get(), "particles");
+      h5::Handle gr = h5::create_group(parts.get(), "grains");
+      {
+        h5::Handle box = h5::create_group(gr.get(), "box");
+        h5::write_attr(box.get(), "dimension", static_cast<std::int32_t>(3));
+        std::vector<std::string> b;
+        bool any = false;
+        for (bool per : meta.box.periodic) {
+          b.push_back(per ? "periodic" : "none");
+          any = any || per;
+        }
+        h5::write_attr(box.get(), "boundary", b);
+        if (any) {
+          h5::write_array(box.get(), "edges", Type::F64, meta.box.edges.data(), {3}, {false, false});
+          h5::write_attr(box.get(), "jamlab_lower",
+                         std::vector<double>(meta.box.lower.begin(), meta.box.lower.end()));
+        }
+      }
+      // position carries the shared step/time datasets.
+      write_element(gr.get(), "position", Type::F64, g.position.data(), n, 3, "m", true);
+      {
+        h5::Handle pos = h5::open_group(gr.get(), "position");
+        h5::write_array(pos.get(), "step", Type::I64, &cp.step, {1}, {false, false});
+        h5::write_array(pos.get(), "time", Type::F64, &cp.time, {1}, {false, false});
+        h5::Handle t = h5::check(H5Dopen2(pos.get(), "time", H5P_DEFAULT), h5::Handle::Kind::Dataset, "time", "open");
+        h5::write_attr(t.get(), "unit", std::string("s"));
+      }
+      write_element(gr.get(), "id", Type::I64, g.id.data(), n, 1, nullptr, false, true);
+      std::vector<std::int32_t> image(3 * n, 0);
+      for (hsize_t i = 0; i < n; ++i) {
+        image[3 * i] = g.image_x[i];
+        image[3 * i + 1] = g.image_y[i];
+      }
+      write_element(gr.get(), "image", Type::I32, image.data(), n, 3, nullptr, false);
+      write_element(gr.get(), "velocity", Type::F64, g.velocity.data(), n, 3, "m s-1", false);
+      write_element(gr.get(), "mass", Type::F64, g.mass.data(), n, 1, "kg", false);
+      write_element(gr.get(), "radius", Type::F64, g.radius.data(), n, 1, "m", false);
+      write_element(gr.get(), "orientation", Type::F64, g.orientation.data(), n, 4, nullptr, false);
+      write_element(gr.get(), "angular_velocity", Type::F64, g.angular_velocity.data(), n, 3, "rad s-1", false);
+      write_element(gr.get(), "moment_of_inertia", Type::F64, g.inertia.data(), n, 1, "kg m2", false);
+      write_element(gr.get(), "density", Type::F64, g.density.data(), n, 1, "kg m-3", false);
+      if (!obs.contact_number.empty())
+        write_element(gr.get(), "contact_number", Type::I32, obs.contact_number.data(), n, 1, nullptr, false);
+      if (!obs.displacement.empty())
+        write_element(gr.get(), "displacement", Type::F64, obs.displacement.data(), n, 3, "m", false);
+    }
+
+    // --- /restart: everything else the integrator needs to continue exactly.
+    {
+      h5::Handle r = h5::create_group(f.get(), "restart");
+      h5::write_attr(r.get(), "integrator_step", cp.step);
+      h5::write_attr(r.get(), "time", cp.time);
+      h5::write_attr(r.get(), "dt", cp.dt);
+      h5::write_attr(r.get(), "next_id", static_cast<std::uint64_t>(cp.next_id));
+      h5::write_attr(r.get(), "rng_seed", rec.rng.seed);
+      h5::write_attr(r.get(), "rng_purpose", rec.rng.purpose);
+      h5::write_attr(r.get(), "grains", static_cast<std::int64_t>(n));
+      h5::write_array(r.get(), "force", Type::F64, g.force.data(), {n, 3});
+      h5::write_array(r.get(), "torque", Type::F64, g.torque.data(), {n, 3});
+      const hsize_t m = cp.pair_springs.size();
+      std::vector<std::uint64_t> ids(2 * m);
+      std::vector<core::Vec3> spr(m);
+      for (hsize_t i = 0; i < m; ++i) {
+        ids[2 * i] = cp.pair_springs[i].id_a;
+        ids[2 * i + 1] = cp.pair_springs[i].id_b;
+        spr[i] = cp.pair_springs[i].spring;
+      }
+      h5::Handle ps = h5::create_group(r.get(), "pair_springs");
+      h5::write_array(ps.get(), "ids", Type::U64, ids.data(), {m, 2});
+      h5::write_array(ps.get(), "spring", Type::F64, spr.data(), {m, 3});
+      const hsize_t w = cp.wall_springs.size();
+      std::vector<std::uint64_t> wid(w);
+      std::vector<std::uint32_t> wall(w);
+      std::vector<core::Vec3> wspr(w);
+      for (hsize_t i = 0; i < w; ++i) {
+        wid[i] = cp.wall_springs[i].id;
+        wall[i] = cp.wall_springs[i].wall;
+        wspr[i] = cp.wall_springs[i].spring;
+      }
+      h5::Handle ws = h5::create_group(r.get(), "wall_springs");
+      h5::write_array(ws.get(), "id", Type::U64, wid.data(), {w});
+      h5::write_array(ws.get(), "wall", Type::U32, wall.data(), {w});
+      h5::write_array(ws.get(), "spring", Type::F64, wspr.data(), {w, 3});
+    }
+
+    write_record(f.get(), rec);
+    f.close_checked("/");
+  } catch (const h5::Failure& e) {
+    throw Error(ErrorKind::Io, "cannot write " + p.string() + " (" + e.object + "): " + e.what());
+  }
+
+  // Map every dataset and object header to its bytes, for the seal.
+  std::vector<seal::Range> ranges;
+  try {
+    h5::Handle f = h5::open_file(p);
+    for (auto& r : h5::object_ranges(f.get(), seal::kStepUserblock)) ranges.push_back({r.name, r.offset, r.length, 0});
+    f.close_checked("/");
+  } catch (const h5::Failure& e) {
+    throw Error(ErrorKind::Io, "cannot re-read " + p.string() + " to seal it (" + e.object + "): " + e.what());
+  }
+  seal::write(p, "step", seal::kStepUserblock, std::move(ranges));
+}
+
+StepRecord read_step_record(const std::filesystem::path& p, const std::string& display, StepIdentity& id) {
+  h5::init();
+  const auto chk = seal::check(p, "step", false);
+  if (!chk.ok) throw FileError(chk.error, display, chk.field, chk.message);
+  try {
+    h5::Handle f = h5::open_file(p);
+    id = read_identity(f.get());
+    return read_record(f.get());
+  } catch (const h5::Failure& e) {
+    rethrow(e, display);
+  }
+}
+
+StepData read_step_file(const std::filesystem::path& p, const std::string& display) {
+  h5::init();
+  auto chk = seal::check(p, "step", true);
+  if (!chk.ok) throw FileError(chk.error, display, chk.field, chk.message);
+  StepData out;
+  try {
+    h5::Handle f = h5::open_image(chk.bytes, display);
+    chk.bytes.clear();
+    chk.bytes.shrink_to_fit();
+    out.identity = read_identity(f.get());
+    out.record = read_record(f.get());
+    auto& cp = out.state;
+    auto& g = cp.grains;
+    h5::Handle r = h5::open_group(f.get(), "restart");
+    const std::string ro = "/restart";
+    cp.step = h5::read_attr_i64(r.get(), "integrator_step", ro);
+    cp.time = h5::read_attr_f64(r.get(), "time", ro);
+    cp.dt = h5::read_attr_f64(r.get(), "dt", ro);
+    cp.next_id = h5::read_attr_u64(r.get(), "next_id", ro);
+    const std::int64_t ng = h5::read_attr_i64(r.get(), "grains", ro);
+    if (ng < 0 || ng > (std::int64_t{1} << 40)) throw h5::Failure(ro + " attribute grains", "implausible grain count");
+    if (out.record.rng.seed != h5::read_attr_u64(r.get(), "rng_seed", ro) ||
+        out.record.rng.purpose != h5::read_attr_u64(r.get(), "rng_purpose", ro))
+      throw h5::Failure(ro + " attribute rng_seed", "RNG key disagrees with /record");
+    const hsize_t n = static_cast<hsize_t>(ng);
+    g.id.resize(n);
+    g.position.resize(n);
+    g.velocity.resize(n);
+    g.angular_velocity.resize(n);
+    g.orientation.resize(n);
+    g.force.resize(n);
+    g.torque.resize(n);
+    g.radius.resize(n);
+    g.mass.resize(n);
+    g.inertia.resize(n);
+    g.density.resize(n);
+    g.image_x.resize(n);
+    g.image_y.resize(n);
+    h5::Handle gr = h5::open_group(f.get(), "particles/grains");
+    auto el = [&](const char* name, Type t, void* data, hsize_t width) {
+      std::vector<hsize_t> dims = {1, n};
+      if (width > 1) dims.push_back(width);
+      h5::read_array(gr.get(), std::string(name) + "/value", t, data, dims, std::string(kGrains) + "/" + name + "/value");
+    };
+    el("position", Type::F64, g.position.data(), 3);
+    el("id", Type::I64, g.id.data(), 1);
+    std::vector<std::int32_t> image(3 * n);
+    el("image", Type::I32, image.data(), 3);
+    for (hsize_t i = 0; i < n; ++i) {
+      g.image_x[i] = image[3 * i];
+      g.image_y[i] = image[3 * i + 1];
+    }
+    el("velocity", Type::F64, g.velocity.data(), 3);
+    el("mass", Type::F64, g.mass.data(), 1);
+    el("radius", Type::F64, g.radius.data(), 1);
+    el("orientation", Type::F64, g.orientation.data(), 4);
+    el("angular_velocity", Type::F64, g.angular_velocity.data(), 3);
+    el("moment_of_inertia", Type::F64, g.inertia.data(), 1);
+    el("density", Type::F64, g.density.data(), 1);
+    if (h5::exists(gr.get(), "contact_number")) {
+      out.observables.contact_number.resize(n);
+      el("contact_number", Type::I32, out.observables.contact_number.data(), 1);
+    }
+    if (h5::exists(gr.get(), "displacement")) {
+      out.observables.displacement.resize(n);
+      el("displacement", Type::F64, out.observables.displacement.data(), 3);
+    }
+    h5::read_array(r.get(), "force", Type::F64, g.force.data(), {n, 3}, ro + "/force");
+    h5::read_array(r.get(), "torque", Type::F64, g.torque.data(), {n, 3}, ro + "/torque");
+
+    const auto pdims = h5::dataset_dims(r.get(), "pair_springs/ids", ro + "/pair_springs/ids");
+    if (pdims.size() != 2 || pdims[1] != 2) throw h5::Failure(ro + "/pair_springs/ids", "shape must be (M, 2)");
+    const hsize_t m = pdims[0];
+    std::vector<std::uint64_t> ids(2 * m);
+    std::vector<core::Vec3> spr(m);
+    h5::read_array(r.get(), "pair_springs/ids", Type::U64, ids.data(), {m, 2}, ro + "/pair_springs/ids");
+    h5::read_array(r.get(), "pair_springs/spring", Type::F64, spr.data(), {m, 3}, ro + "/pair_springs/spring");
+    cp.pair_springs.resize(m);
+    for (hsize_t i = 0; i < m; ++i) cp.pair_springs[i] = {ids[2 * i], ids[2 * i + 1], spr[i]};
+
+    const auto wdims = h5::dataset_dims(r.get(), "wall_springs/id", ro + "/wall_springs/id");
+    if (wdims.size() != 1) throw h5::Failure(ro + "/wall_springs/id", "shape must be (W,)");
+    const hsize_t w = wdims[0];
+    std::vector<std::uint64_t> wid(w);
+    std::vector<std::uint32_t> wall(w);
+    std::vector<core::Vec3> wspr(w);
+    h5::read_array(r.get(), "wall_springs/id", Type::U64, wid.data(), {w}, ro + "/wall_springs/id");
+    h5::read_array(r.get(), "wall_springs/wall", Type::U32, wall.data(), {w}, ro + "/wall_springs/wall");
+    h5::read_array(r.get(), "wall_springs/spring", Type::F64, wspr.data(), {w, 3}, ro + "/wall_springs/spring");
+    cp.wall_springs.resize(w);
+    for (hsize_t i = 0; i < w; ++i) cp.wall_springs[i] = {wid[i], wall[i], wspr[i]};
+  } catch (const h5::Failure& e) {
+    rethrow(e, display);
+  }
+  return out;
+}
+
+}  // namespace jamlab::ledger::detail

@@ -1,0 +1,64 @@
+// A real engine state through the ledger: restored in a fresh engine it
+// continues bit for bit (determinism rule 5), and replay reproduces a step.
+#include <gtest/gtest.h>
+
+#include "core/engine.hpp"
+#include "experiments/sedimentation.hpp"
+#include "ledger/ledger.hpp"
+#include "ledger_test_support.hpp"
+
+namespace jamlab::ledger::test {
+namespace {
+
+struct Scene {
+  experiments::SedimentationSpec spec;
+  core::Scene scene;
+  Scene() {
+    spec.grains = 120;
+    spec.container_radius = 0.03;
+    spec.seed = 11;
+    core::Scene base;
+    base.law.friction = 0.5;
+    base.threads = 1;
+    scene = experiments::cylinder_scene(spec, base);
+  }
+};
+
+TEST(EngineRestart, RestoredStateContinuesBitForBit) {
+  TempDir tmp;
+  const Scene s;
+  core::Engine engine(s.scene, experiments::insertion_lattice(s.spec));
+  engine.step(3000);  // grains falling and colliding: springs exist
+  const auto cp = engine.checkpoint();
+  ASSERT_FALSE(cp.pair_springs.empty() && cp.wall_springs.empty()) << "want tangential springs in the state";
+  auto led = Ledger::create(tmp / "e.ledger", sample_config(), Provenance::current(1), cp, sample_record(0));
+  const auto back = led.read_state(0);
+  EXPECT_EQ(first_difference(cp, back), "");
+
+  core::Engine restored(s.scene, back);
+  engine.step(500);
+  restored.step(500);
+  EXPECT_EQ(first_difference(engine.checkpoint(), restored.checkpoint()), "")
+      << "a checkpoint restored from the ledger must continue exactly";
+
+  // Step 1 = the engine after 500 more steps; replaying it from step 0 gives the same bits.
+  led.append(engine.checkpoint(), sample_record(1));
+  const auto start = led.replay_start(1);
+  auto replay = start.engine(s.scene);
+  replay->step(500);
+  EXPECT_EQ(led.check_replay(1, replay->checkpoint()), "");
+}
+
+TEST(EngineRestart, CheckpointLayoutIsTheOneTheLedgerStores) {
+  // The ledger writes every member of core::Checkpoint and GrainState. If
+  // core grows a member, this fails: extend ledger/step_file.cpp (and the
+  // canonical bytes in ledger/state_hash.cpp) before the new member is lost
+  // on restart.
+  EXPECT_EQ(sizeof(core::GrainState), 13 * sizeof(std::vector<double>));
+  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 2 * sizeof(std::vector<double>) + 4 * 8);
+  EXPECT_EQ(sizeof(core::PairSpring), 16 + sizeof(core::Vec3));
+  EXPECT_EQ(sizeof(core::WallSpring), 16 + sizeof(core::Vec3));
+}
+
+}  // namespace
+}  // namespace jamlab::ledger::test
