@@ -1,6 +1,8 @@
 #include "analysis/packing.hpp"
 
 #include <algorithm>
+#include <functional>
+#include <vector>
 
 namespace jamlab::analysis {
 
@@ -24,6 +26,50 @@ PackingFraction centre_count_fraction(const core::GrainState& s, const CylinderR
   const double v = r.volume();
   out.phi = v > 0 ? vol / v : 0.0;
   return out;
+}
+
+double free_surface(const core::GrainState& s, double area) {
+  if (s.size() == 0) return 0.0;
+  std::vector<double> tops(s.size());
+  double rmean = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    tops[k] = s.position[k].z + s.radius[k];
+    rmean += s.radius[k];
+  }
+  rmean /= static_cast<double>(s.size());
+  const auto layer = static_cast<std::size_t>(std::max(1.0, 0.5 * area / (kPi * rmean * rmean)));
+  const std::size_t take = std::min(layer, tops.size());
+  std::partial_sort(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(take), tops.end(), std::greater<>());
+  double sum = 0;
+  for (std::size_t k = 0; k < take; ++k) sum += tops[k];
+  return sum / static_cast<double>(take);
+}
+
+CylinderRegion bulk_cylinder(const core::GrainState& s, double rc, double margin) {
+  CylinderRegion r;
+  r.radius = std::max(0.0, rc - margin);
+  r.z_lo = margin;
+  r.z_hi = std::max(margin, free_surface(s, kPi * rc * rc) - margin);
+  return r;
+}
+
+double mean_displacement_over_radius(const core::GrainState& a, const core::GrainState& b, double lx, double ly) {
+  // Both id arrays are ascending: merge.
+  std::size_t i = 0, j = 0, n = 0;
+  double sum = 0, rsum = 0;
+  while (i < a.size() && j < b.size()) {
+    if (a.id[i] < b.id[j]) { ++i; continue; }
+    if (b.id[j] < a.id[i]) { ++j; continue; }
+    core::Vec3 d = b.position[j] - a.position[i];
+    d.x += lx * static_cast<double>(b.image_x[j] - a.image_x[i]);
+    d.y += ly * static_cast<double>(b.image_y[j] - a.image_y[i]);
+    sum += core::norm(d);
+    rsum += b.radius[j];
+    ++n;
+    ++i;
+    ++j;
+  }
+  return n ? (sum / static_cast<double>(n)) / (rsum / static_cast<double>(n)) : 0.0;
 }
 
 double packing_top(const core::GrainState& s) {

@@ -31,4 +31,22 @@ PackingFraction centre_count_fraction(const core::GrainState& s, const CylinderR
 /// Top of the packing: the highest z + R over all grains (0 for none).
 double packing_top(const core::GrainState& s);
 
+/// Height of the free surface, found from the grains: the mean top (z + R)
+/// of the highest `layer` grains, where `layer` is the number of grains that
+/// fill one monolayer of the container's cross-section `area` at the packing
+/// fraction of a random monolayer (0.5 of the area covered by discs). This
+/// ignores the odd grain perched above the surface, which the highest top
+/// would not.
+double free_surface(const core::GrainState& s, double area);
+
+/// The bulk measuring region of a cylinder of radius `rc` with a floor at
+/// z = 0: `margin` [m] inside the wall, above the floor and below the free surface.
+CylinderRegion bulk_cylinder(const core::GrainState& s, double rc, double margin);
+
+/// Mean displacement |x_now - x_then| of the grains present in both states
+/// (matched by id, unwrapped through periodic image counts), divided by the
+/// mean radius: the paper's D_avg / R. `lx`, `ly` are the periodic edges (0: none).
+double mean_displacement_over_radius(const core::GrainState& then, const core::GrainState& now, double lx = 0,
+                                     double ly = 0);
+
 }  // namespace jamlab::analysis

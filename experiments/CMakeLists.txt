@@ -1,11 +1,20 @@
 # experiments/: protocols and the jamlab command line.
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG QUIET)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json 3.2 REQUIRED)
 add_library(jamlab_experiments
   sedimentation.cpp
+  config.cpp
+  relaxation.cpp
+  campaign.cpp
+  cli_support.cpp
+  frames.cpp
 )
 target_include_directories(jamlab_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(jamlab_experiments PUBLIC jamlab_core jamlab_ledger jamlab_analysis)
+target_link_libraries(jamlab_experiments PUBLIC jamlab_core jamlab_ledger jamlab_analysis spdlog::spdlog
+                      PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+target_include_directories(jamlab_experiments PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
 add_executable(jamlab main.cpp)
 target_link_libraries(jamlab PRIVATE jamlab_experiments spdlog::spdlog)

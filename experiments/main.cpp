@@ -1,70 +1,369 @@
-// The jamlab command line. Exit codes: 0 ok, 1 run failed, 2 bad input.
+// The jamlab command line. Exit codes: 0 ok, 1 run failed, 2 bad input
+// (see experiments/cli_support.hpp and README.md).
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <iostream>
 #include <unistd.h>
 
 #include "analysis/packing.hpp"
 #include "core/engine.hpp"
+#include "core/rng.hpp"
+#include "experiments/campaign.hpp"
+#include "experiments/cli_support.hpp"
+#include "experiments/config.hpp"
+#include "experiments/frames.hpp"
 #include "experiments/sedimentation.hpp"
+#include "ledger/ledger.hpp"
 #include "ledger/state_hash.hpp"
 
 namespace {
 
 using namespace jamlab;
+using namespace jamlab::experiments;
+namespace fs = std::filesystem;
+using cli::kBadInput;
+using cli::kOk;
+using cli::kRunFailed;
 
-int run_sediment(const experiments::SedimentationSpec& spec, const core::Scene& base, bool quiet) {
+/// A failure with its exit code, thrown by verbs and caught once in main().
+struct Failure {
+  int code;
+  std::string message;
+};
+
+Config config_of(const ledger::Ledger& led, int threads) {
+  Config c = parse_config(led.config());
+  if (threads > 0) c.threads = threads;
+  return c;
+}
+
+void print_step(const ledger::StepRecord& r) {
+  spdlog::info("step {}: removed {} (z = {}), phi {:.4f} -> {:.4f}, D_avg/R {:.3e}, {} relaxation steps{}", r.step,
+               r.removed_id, r.removed_z, r.phi_before, r.phi_after, r.displacement_avg, r.relaxation_steps,
+               r.certificate.hit_step_limit ? " (HIT THE LIMIT: not certified stable)" : "");
+}
+
+/// Run the campaign loop on an open ledger, with progress and the final word.
+int campaign_loop(ledger::Ledger& led, const Config& c, bool quiet) {
+  auto engine = restore(led, led.steps() - 1, c);
+  cli::Reporter rep(quiet);
+  const ProgressFn progress = [&](const Progress& p) { rep(p); };
+  const std::int64_t first = led.steps();
+  CampaignStatus st = CampaignStatus::Complete;
+  for (std::int64_t k = first; k <= c.campaign.removals; ++k) {
+    if (cli::stop_flag().load()) {
+      st = CampaignStatus::Interrupted;
+      break;
+    }
+    StepResult res = removal_step(*engine, c, k, &cli::stop_flag(), progress);
+    if (res.interrupted) {
+      st = CampaignStatus::Interrupted;
+      break;
+    }
+    const auto& stored = led.append(engine->checkpoint(), res.record, res.observables);
+    rep.finish();
+    if (!quiet) print_step(stored);
+  }
+  rep.finish();
+  if (st == CampaignStatus::Interrupted) {
+    spdlog::warn("interrupted: the ledger holds steps 0..{}; `jamlab resume {}` continues", led.steps() - 1,
+                 led.dir().string());
+    return kRunFailed;
+  }
+  spdlog::info("campaign complete: {} steps in {}", led.steps(), led.dir().string());
+  return kOk;
+}
+
+int verb_run(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
+  Config c = load_config(config_path);
+  if (threads > 0) c.threads = threads;
+  if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
+    throw Failure{kBadInput, "ledger " + dir + " already exists; use `jamlab resume " + dir + "` to continue it"};
+  ledger::Ledger led = [&] {
+    if (c.from) {
+      spdlog::info("starting from step {} of {}", c.from->step, c.from->ledger);
+      const ledger::RngKey key{c.seed, static_cast<std::uint64_t>(core::RngPurpose::Removal)};
+      return ledger::branch(c.from->ledger, c.from->step, dir, ledger_config_json(c),
+                            ledger::Provenance::current(c.threads), &key);
+    }
+    // Validate the scene (time step, container) before spending time on it.
+    { core::Scene sc = scene_for(c, c.preparation.medium); (void)sc; }
+    cli::Reporter rep(quiet);
+    StepResult r0;
+    auto engine = prepare(c, r0, &cli::stop_flag(), [&](const Progress& p) { rep(p); });
+    rep.finish();
+    if (r0.interrupted) throw Failure{kRunFailed, "interrupted during preparation: no ledger was created"};
+    spdlog::info("prepared: phi {:.4f}, Z {:.2f}, {} steps ({:.3f} s simulated){}", r0.record.phi_after,
+                 r0.record.mean_z, r0.record.relaxation_steps, r0.record.simulated_time,
+                 r0.record.certificate.hit_step_limit ? " -- HIT THE TIME LIMIT: not certified stable" : "");
+    return ledger::Ledger::create(dir, ledger_config_json(c), ledger::Provenance::current(c.threads),
+                                  engine->checkpoint(), r0.record, r0.observables, {});
+  }();
+  return campaign_loop(led, c, quiet);
+}
+
+int verb_resume(const std::string& dir, int threads, bool quiet) {
+  ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Write);
+  for (const auto& n : led.notes()) spdlog::info("{}", n);
+  const Config c = config_of(led, threads);
+  if (led.steps() > c.campaign.removals) {
+    spdlog::info("{} is complete ({} steps)", dir, led.steps());
+    return kOk;
+  }
+  spdlog::info("resuming {} at step {}", dir, led.steps());
+  return campaign_loop(led, c, quiet);
+}
+
+int verb_branch(const std::string& dir, std::int64_t k, const std::string& out, std::optional<std::uint64_t> seed,
+                const std::vector<std::string>& sets, int threads, bool no_run, bool quiet) {
+  const ledger::Ledger parent = ledger::Ledger::open(dir, ledger::Mode::Read);
+  if (k < 0 || k >= parent.steps())
+    throw Failure{kBadInput, "step " + std::to_string(k) + " is not in " + dir + " (steps 0.." +
+                                 std::to_string(parent.steps() - 1) + ")"};
+  const Config pc = parse_config(parent.config());
+  std::string text = parent.config();
+  bool removals_set = false;
+  for (const auto& s : sets) {
+    text = apply_override(text, s);
+    if (s.rfind("campaign.removals=", 0) == 0) removals_set = true;
+  }
+  Config c = parse_config(text);
+  if (seed) c.seed = *seed;
+  // Continue the parent's numbering of removals: with the same seed the
+  // branch's step j draws exactly what the parent's step k + j drew.
+  c.campaign.rng_step_offset = pc.campaign.rng_step_offset + k;
+  if (!removals_set) c.campaign.removals = std::max<std::int64_t>(0, pc.campaign.removals - k);
+  if (threads > 0) c.threads = threads;
+  if (fs::exists(out)) throw Failure{kBadInput, "branch target " + out + " already exists"};
+  const ledger::RngKey key{c.seed, static_cast<std::uint64_t>(core::RngPurpose::Removal)};
+  ledger::Ledger led = ledger::branch(dir, k, out, ledger_config_json(c), ledger::Provenance::current(c.threads), &key);
+  spdlog::info("branched {} step {} into {} ({} removals to run)", dir, k, out, c.campaign.removals);
+  if (no_run) return kOk;
+  return campaign_loop(led, c, quiet);
+}
+
+int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64_t frames, const std::string& out,
+               bool quiet) {
+  const Config c = config_of(led, 0);
+  const ledger::ReplayStart rs = led.replay_start(k, force);
+  if (!rs.same_build) spdlog::warn("{}", rs.build_note);
+  auto engine = rs.engine(scene_for(c, c.campaign.medium));
+  std::unique_ptr<FrameWriter> writer;
+  FrameHook hook;
+  if (frames > 0) {
+    hook.every = std::max<std::int64_t>(1, rs.expected.relaxation_steps / frames);
+    hook.record = [&](const core::Engine& e) {
+      if (!writer) writer = std::make_unique<FrameWriter>(out, e.grains());
+      writer->append(e.grains(), e.step_count(), e.time());
+    };
+  }
+  const StepResult res = removal_step(*engine, c, k, nullptr, {}, frames > 0 ? &hook : nullptr);
+  const std::string diff = led.check_replay(k, engine->checkpoint());
+  const std::string hash = ledger::state_hash(engine->checkpoint()).hex();
+  if (!diff.empty()) {
+    std::printf("step %lld: MISMATCH, first difference: %s (recorded %s, replayed %s)\n", static_cast<long long>(k),
+                diff.c_str(), rs.expected.state_hash.hex().c_str(), hash.c_str());
+    return kRunFailed;
+  }
+  if (!quiet)
+    std::printf("step %lld: replay reproduces state hash %s (removed %lld, %lld relaxation steps)%s\n",
+                static_cast<long long>(k), hash.c_str(), static_cast<long long>(res.record.removed_id),
+                static_cast<long long>(res.record.relaxation_steps),
+                writer ? (", " + std::to_string(writer->frames()) + " frames in " + out).c_str() : "");
+  return kOk;
+}
+
+/// Parse "all", "K" or "K-L" into an inclusive range of steps >= 1.
+std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int64_t steps) {
+  if (s == "all") return {1, steps - 1};
+  try {
+    const auto dash = s.find('-');
+    std::size_t used = 0;
+    if (dash == std::string::npos) {
+      const long long k = std::stoll(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+      return {k, k};
+    }
+    const long long a = std::stoll(s.substr(0, dash), &used);
+    if (used != dash) throw std::invalid_argument(s);
+    const std::string rest = s.substr(dash + 1);
+    const long long b = std::stoll(rest, &used);
+    if (used != rest.size()) throw std::invalid_argument(s);
+    return {a, b};
+  } catch (const std::exception&) {
+    throw Failure{kBadInput, "--replay: expected all, K or K-L, got \"" + s + "\""};
+  }
+}
+
+int verb_verify(const std::string& dir, const std::string& replay, bool force, bool quiet) {
+  const ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
+  const auto problems = led.verify();
+  for (const auto& p : problems) std::printf("%s\n", p.str().c_str());
+  int rc = problems.empty() ? kOk : kRunFailed;
+  if (!quiet && problems.empty())
+    std::printf("%s: %lld steps, hash chain and states verified\n", dir.c_str(), static_cast<long long>(led.steps()));
+  if (!replay.empty()) {
+    const auto [a, b] = parse_range(replay, led.steps());
+    if (a < 1 || b >= led.steps() || a > b)
+      throw Failure{kBadInput, "--replay " + replay + ": steps must lie in 1.." + std::to_string(led.steps() - 1)};
+    for (std::int64_t k = a; k <= b; ++k)
+      if (replay_one(led, k, force, 0, "", quiet) != kOk) rc = kRunFailed;
+  }
+  return rc;
+}
+
+int verb_inspect(const std::string& dir, bool as_json) {
+  const ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
+  const Config c = parse_config(led.config());
+  const auto chain = led.lineage();
+  if (as_json) {
+    nlohmann::json j;
+    j["ledger"] = dir;
+    j["ledger_id"] = led.provenance().ledger_id;
+    j["code_revision"] = led.provenance().git_describe;
+    j["config"] = nlohmann::json::parse(led.config());
+    j["lineage"] = nlohmann::json::array();
+    for (const auto& e : chain)
+      j["lineage"].push_back({{"ledger_id", e.ledger_id}, {"path", e.path.string()}, {"steps", e.steps},
+                              {"branched_at", e.branched_at}, {"found", e.found}, {"problem", e.problem}});
+    j["steps"] = nlohmann::json::array();
+    auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
+    for (std::int64_t k = 0; k < led.steps(); ++k) {
+      const auto& r = led.summary(k);
+      j["steps"].push_back({{"step", r.step}, {"grains", r.grains}, {"removed_id", r.removed_id},
+                            {"removed_z", r.removed_z}, {"phi_before", num(r.phi_before)},
+                            {"phi_after", num(r.phi_after)}, {"displacement_avg", num(r.displacement_avg)},
+                            {"mean_z", num(r.mean_z)}, {"relaxation_steps", r.relaxation_steps},
+                            {"simulated_time", num(r.simulated_time)}, {"wall_time", num(r.wall_time)},
+                            {"certified", r.certificate.passed}, {"hit_step_limit", r.certificate.hit_step_limit},
+                            {"state_hash", r.state_hash.hex()}, {"step_hash", r.step_hash.hex()}});
+    }
+    std::cout << j.dump(2) << "\n";
+    return kOk;
+  }
+  std::printf("ledger %s (id %s), written by %s\n", dir.c_str(), led.provenance().ledger_id.c_str(),
+              led.provenance().git_describe.c_str());
+  std::printf("%s", ledger::format_lineage(chain).c_str());
+  std::printf("config: %lld grains R = %g m, %s, campaign %lld removals at mu = %g, eta = %g, rule %s, seed %llu\n",
+              static_cast<long long>(c.grains.count), c.grains.radius, c.container.kind.c_str(),
+              static_cast<long long>(c.campaign.removals), c.campaign.medium.friction, c.campaign.medium.viscosity,
+              c.campaign.selection.rule.c_str(), static_cast<unsigned long long>(c.seed));
+  std::printf("%5s %6s %8s %3s %8s %8s %10s %6s %9s %4s  %s\n", "step", "grains", "removed", "z", "phi_bef",
+              "phi_aft", "D_avg/R", "Z", "relax", "ok", "state hash");
+  for (std::int64_t k = 0; k < led.steps(); ++k) {
+    const auto& r = led.summary(k);
+    std::printf("%5lld %6lld %8lld %3lld %8.4f %8.4f %10.3e %6.3f %9lld %4s  %s\n", static_cast<long long>(r.step),
+                static_cast<long long>(r.grains), static_cast<long long>(r.removed_id),
+                static_cast<long long>(r.removed_z), r.phi_before, r.phi_after, r.displacement_avg, r.mean_z,
+                static_cast<long long>(r.relaxation_steps),
+                r.certificate.passed ? "yes" : (r.certificate.hit_step_limit ? "LIM" : "no"),
+                r.state_hash.hex().substr(0, 16).c_str());
+  }
+  return kOk;
+}
+
+int run_sediment(const SedimentationSpec& spec, const core::Scene& base, bool quiet) {
   const auto t0 = std::chrono::steady_clock::now();
-  const core::Scene scene = experiments::cylinder_scene(spec, base);
-  core::Engine engine(scene, experiments::insertion_lattice(spec));
+  const core::Scene scene = cylinder_scene(spec, base);
+  core::Engine engine(scene, insertion_lattice(spec));
   const auto lim = engine.limits();
-  spdlog::info("sedimentation: {} spheres R = {} m in a cylinder of radius {} m; mu = {}, eta = {} Pa s",
-               spec.grains, spec.radius, spec.container_radius, scene.law.friction, scene.fluid.viscosity);
+  spdlog::info("sedimentation: {} spheres R = {} m in a cylinder of radius {} m; mu = {}, eta = {} Pa s", spec.grains,
+               spec.radius, spec.container_radius, scene.law.friction, scene.fluid.viscosity);
   spdlog::info("dt = {:.3g} s (t_c = {:.3g} s, stability limit {:.3g} s)", engine.dt(), lim.contact_time,
                lim.stability_limit);
-  const bool tty = isatty(fileno(stderr));
-  const auto res = experiments::settle(engine, spec, [&](const core::Engine& e) {
-    if (quiet) return;
+  cli::Reporter rep(quiet);
+  const auto res = settle(engine, spec, [&](const core::Engine& e) {
     const auto c = e.stability();
-    if (tty)
-      std::fprintf(stderr, "\r  t = %6.3f s  KE/(mgR) = %9.3e  unbalanced = %9.3e   ", e.time(), c.kinetic_ratio,
-                   c.unbalanced_force);
+    Progress p;
+    p.phase = "preparation";
+    p.time = e.time();
+    p.kinetic_ratio = c.kinetic_ratio;
+    p.unbalanced_force = c.unbalanced_force;
+    rep(p);
   });
-  if (tty && !quiet) std::fprintf(stderr, "\n");
+  rep.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& s = engine.grains();
   const double d = 2 * spec.radius;
-  const double top = analysis::packing_top(s);
-  analysis::CylinderRegion bulk{0, 0, spec.container_radius - 2 * d, 2 * d, top - 2 * d};
+  const auto bulk = analysis::bulk_cylinder(s, spec.container_radius, 2 * d);
   const auto phi = analysis::centre_count_fraction(s, bulk);
   const auto cert = res.certificate;
   spdlog::info("{} after {} steps ({:.3f} s simulated, {:.1f} s wall): KE/(mgR) = {:.2e}, unbalanced force {:.2e}, "
-               "torque {:.2e}, sliding {:.3f}",
+               "torque {:.2e}, max force ratio {:.2e}",
                res.settled ? "settled" : "NOT settled (time limit)", res.steps, res.simulated_time, wall,
-               cert.kinetic_ratio, cert.unbalanced_force, cert.unbalanced_torque, cert.sliding_fraction);
-  std::printf("packing fraction (bulk, centres 2 diameters from wall, floor and top; %zu grains): %.4f\n",
+               cert.kinetic_ratio, cert.unbalanced_force, cert.unbalanced_torque, cert.max_force_ratio);
+  std::printf("packing fraction (bulk, centres 2 diameters from wall, floor and free surface; %zu grains): %.4f\n",
               phi.grains, phi.phi);
   std::printf("state hash: %s\n", ledger::state_hash(engine.checkpoint()).hex().c_str());
-  return res.settled ? 0 : 1;
+  return res.settled ? kOk : kRunFailed;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"jamlab: mechanically stable random packings of frictional grains (DEM)"};
+  CLI::App app{"jamlab: mechanically stable random packings of frictional grains (DEM).\n"
+               "Exit codes: 0 ok, 1 run failed, 2 bad input."};
   app.require_subcommand(1);
-  experiments::SedimentationSpec spec;
+  app.fallthrough();  // --threads and --quiet also after the verb
+  int threads = 0;
+  bool quiet = false;
+  app.add_option("--threads", threads, "OpenMP threads (0: default); never changes a result bit")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--quiet,-q", quiet, "no progress output");
+
+  std::string config_path, ledger_dir, out_dir, replay_range, frames_out = "frames.h5";
+  std::int64_t step = -1, frames = 0;
+  std::uint64_t seed = 0;
+  std::vector<std::string> sets;
+  bool as_json = false, defaults = false, force = false, no_run = false;
+
+  auto* run = app.add_subcommand("run", "prepare a packing (or start from a stored one) and run the removal campaign");
+  run->add_option("config", config_path, "JSON config (see `jamlab config --defaults`)")->required();
+  run->add_option("--ledger", ledger_dir, "ledger folder to create")->required();
+
+  auto* resume = app.add_subcommand("resume", "continue an interrupted campaign to its configured count");
+  resume->add_option("ledger", ledger_dir, "ledger folder")->required();
+
+  auto* branch = app.add_subcommand("branch", "start a new campaign from step K of a ledger");
+  branch->add_option("ledger", ledger_dir, "parent ledger folder")->required();
+  branch->add_option("--step", step, "parent step to start from")->required();
+  branch->add_option("--out", out_dir, "new ledger folder")->required();
+  auto* seed_opt = branch->add_option("--seed", seed, "new campaign seed");
+  branch->add_option("--set", sets, "config override key=value (JSON value), e.g. campaign.friction=0.5");
+  branch->add_flag("--no-run", no_run, "only create the branch");
+
+  auto* replay = app.add_subcommand("replay", "re-execute step K from its parent state and compare hashes");
+  replay->add_option("ledger", ledger_dir, "ledger folder")->required();
+  replay->add_option("--step", step, "step to replay (>= 1)")->required();
+  replay->add_option("--frames", frames, "record this many frames of the relaxation")->check(CLI::NonNegativeNumber);
+  replay->add_option("--out", frames_out, "frames file (HDF5)")->capture_default_str();
+  replay->add_flag("--force", force, "replay even if the step was recorded by another build");
+
+  auto* verify = app.add_subcommand("verify", "check integrity and the hash chain; optionally replay steps");
+  verify->add_option("ledger", ledger_dir, "ledger folder")->required();
+  verify->add_option("--replay", replay_range, "replay all, K or K-L");
+  verify->add_flag("--force", force, "replay even across builds");
+
+  auto* inspect = app.add_subcommand("inspect", "lineage, config summary and the per-step table");
+  inspect->add_option("ledger", ledger_dir, "ledger folder")->required();
+  inspect->add_flag("--json", as_json, "machine-readable output (docs/cli.md)");
+
+  auto* config = app.add_subcommand("config", "configuration help");
+  config->add_flag("--defaults", defaults, "print the full default config with comments")->required();
+
+  SedimentationSpec spec;
   core::Scene base;
   base.law.friction = 0.5;
-  bool quiet = false;
-  int threads = 0;
-
   auto* sed = app.add_subcommand("sediment", "sediment spheres into a cylinder and print the bulk packing fraction");
   sed->add_option("--grains", spec.grains, "number of spheres")->capture_default_str()->check(CLI::PositiveNumber);
   sed->add_option("--radius", spec.radius, "sphere radius [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  sed->add_option("--container-radius", spec.container_radius, "cylinder radius [m]")->capture_default_str();
+  sed->add_option("--container-radius", spec.container_radius, "cylinder radius [m]")->capture_default_str()->check(CLI::PositiveNumber);
   sed->add_option("--seed", spec.seed, "insertion seed")->capture_default_str();
   sed->add_option("--mu", base.law.friction, "friction coefficient")->capture_default_str()->check(CLI::NonNegativeNumber);
   sed->add_option("--restitution", base.law.restitution, "restitution coefficient e in (0,1]")->capture_default_str();
@@ -72,25 +371,56 @@ int main(int argc, char** argv) {
   sed->add_option("--eta", base.fluid.viscosity, "fluid viscosity [Pa s]")->capture_default_str()->check(CLI::NonNegativeNumber);
   sed->add_option("--fluid-density", base.fluid.density, "fluid density [kg/m^3]")->capture_default_str()->check(CLI::NonNegativeNumber);
   sed->add_option("--max-time", spec.max_time, "settling time limit [s]")->capture_default_str()->check(CLI::PositiveNumber);
-  sed->add_option("--threads", threads, "OpenMP threads (0 = default)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sed->add_flag("--quiet", quiet, "no progress line");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return rc == 0 ? kOk : kBadInput;
   }
   spdlog::set_pattern("[%H:%M:%S] %v");
+  cli::install_signal_handlers();
   base.threads = threads;
   try {
+    if (*run) return verb_run(config_path, ledger_dir, threads, quiet);
+    if (*resume) return verb_resume(ledger_dir, threads, quiet);
+    if (*branch)
+      return verb_branch(ledger_dir, step, out_dir, *seed_opt ? std::optional<std::uint64_t>(seed) : std::nullopt,
+                         sets, threads, no_run, quiet);
+    if (*replay) {
+      const ledger::Ledger led = ledger::Ledger::open(ledger_dir, ledger::Mode::Read);
+      if (step < 1 || step >= led.steps())
+        throw Failure{kBadInput, "--step " + std::to_string(step) + ": replayable steps are 1.." +
+                                     std::to_string(led.steps() - 1)};
+      return replay_one(led, step, force, frames, frames_out, quiet);
+    }
+    if (*verify) return verb_verify(ledger_dir, replay_range, force, quiet);
+    if (*inspect) return verb_inspect(ledger_dir, as_json);
+    if (*config) {
+      std::cout << defaults_documented();
+      return kOk;
+    }
     if (*sed) return run_sediment(spec, base, quiet);
+  } catch (const Failure& f) {
+    std::fprintf(stderr, "jamlab: %s\n", f.message.c_str());
+    return f.code;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "jamlab: %s\n", e.what());
+    return kBadInput;
+  } catch (const ledger::Error& e) {
+    std::fprintf(stderr, "jamlab: %s\n", e.what());
+    const auto k = e.kind();
+    return (k == ledger::ErrorKind::NotALedger || k == ledger::ErrorKind::FormatVersion ||
+            k == ledger::ErrorKind::Locked || k == ledger::ErrorKind::Usage || k == ledger::ErrorKind::BuildMismatch)
+               ? kBadInput
+               : kRunFailed;
   } catch (const core::Error& e) {
     std::fprintf(stderr, "jamlab: %s\n", e.what());
-    return (e.kind() == core::ErrorKind::InvalidScene || e.kind() == core::ErrorKind::TimeStepTooLarge) ? 2 : 1;
+    return (e.kind() == core::ErrorKind::InvalidScene || e.kind() == core::ErrorKind::TimeStepTooLarge) ? kBadInput
+                                                                                                          : kRunFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "jamlab: %s\n", e.what());
-    return 1;
+    return kRunFailed;
   }
-  return 0;
+  return kOk;
 }

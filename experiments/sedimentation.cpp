@@ -16,17 +16,25 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
   const double a = 2.0 * spec.radius * (1.0 + spec.lattice_gap);
   const double gap = a - 2.0 * spec.radius;
   const double reach = spec.container_radius - spec.radius - 0.5 * gap;  // centres stay inside
-  // One layer of sites inside the cylinder, in a fixed (row-major) order.
+  // One layer of sites inside the container, in a fixed (row-major) order.
   std::vector<std::pair<double, double>> layer;
-  const int m = static_cast<int>(std::floor(reach / a));
-  for (int iy = -m; iy <= m; ++iy)
-    for (int ix = -m; ix <= m; ++ix) {
-      const double x = ix * a, y = iy * a;
-      if (x * x + y * y <= reach * reach) layer.emplace_back(x, y);
-    }
+  if (spec.periodic_box) {
+    // Spacing stretched to divide the box exactly, so the lattice is periodic.
+    const int mx = static_cast<int>(std::floor(spec.box_x / a)), my = static_cast<int>(std::floor(spec.box_y / a));
+    for (int iy = 0; iy < my; ++iy)
+      for (int ix = 0; ix < mx; ++ix)
+        layer.emplace_back(-0.5 * spec.box_x + (ix + 0.5) * spec.box_x / mx,
+                           -0.5 * spec.box_y + (iy + 0.5) * spec.box_y / my);
+  } else {
+    const int m = static_cast<int>(std::floor(reach / a));
+    for (int iy = -m; iy <= m; ++iy)
+      for (int ix = -m; ix <= m; ++ix) {
+        const double x = ix * a, y = iy * a;
+        if (x * x + y * y <= reach * reach) layer.emplace_back(x, y);
+      }
+  }
   if (layer.empty())
-    throw Error(ErrorKind::InvalidScene, "container radius " + std::to_string(spec.container_radius) +
-                                             " m cannot hold one grain of radius " +
+    throw Error(ErrorKind::InvalidScene, "the container cannot hold one layer of grains of radius " +
                                              std::to_string(spec.radius) + " m");
   const core::CounterRng rng(spec.seed, core::RngPurpose::Insertion);
   const double z0 = spec.insert_z0 > 0 ? spec.insert_z0 : spec.radius + 0.5 * gap;

@@ -17,6 +17,8 @@ struct SedimentationSpec {
   double radius = 0.005;            ///< sphere radius [m] (paper: diameter 1 cm)
   double density = 2700.0;          ///< ρ_p [kg/m³]
   double container_radius = 0.04;   ///< cylinder radius [m]
+  bool periodic_box = false;        ///< insert into a periodic box centred on the z axis instead
+  double box_x = 0.1, box_y = 0.1;  ///< periodic box edges [m]
   double lattice_gap = 0.1;         ///< insertion lattice spacing = 2R (1 + gap)
   double jitter = 0.4;              ///< random offset per axis, as a fraction of the gap
   double insert_z0 = 0.0;           ///< lowest insertion height above the floor [m] (0: one radius)
@@ -35,8 +37,8 @@ struct SedimentationResult {
 };
 
 /// Seeded insertion positions: a jittered simple cubic lattice inside the
-/// cylinder, filled bottom-up. Throws core::Error(InvalidScene) if the
-/// container cannot hold a single layer.
+/// cylinder (or the periodic box), filled bottom-up. Throws
+/// core::Error(InvalidScene) if the container cannot hold a single layer.
 std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec);
 
 /// A cylinder-with-floor scene for the spec (law and fluid taken from `base`).

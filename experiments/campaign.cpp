@@ -1,0 +1,225 @@
+#include "experiments/campaign.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "analysis/contacts.hpp"
+#include "analysis/packing.hpp"
+#include "core/rng.hpp"
+#include "experiments/sedimentation.hpp"
+
+namespace jamlab::experiments {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Bulk region test for a grain centre (cylinder or periodic box), and its volume.
+struct Bulk {
+  bool box = false;
+  double radius = 0, z_lo = 0, z_hi = 0, area = 0;
+  bool contains(const core::Vec3& p) const {
+    if (p.z < z_lo || p.z >= z_hi) return false;
+    return box || p.x * p.x + p.y * p.y < radius * radius;
+  }
+  double volume() const { return (box ? area : kPi * radius * radius) * std::max(0.0, z_hi - z_lo); }
+};
+
+Bulk bulk_region(const core::GrainState& s, const Config& c) {
+  Bulk b;
+  const double margin = c.measure.bulk_margin_diameters * 2.0 * c.grains.radius;
+  if (c.container.kind == "cylinder") {
+    const auto r = analysis::bulk_cylinder(s, c.container.radius, margin);
+    b.radius = r.radius;
+    b.z_lo = r.z_lo;
+    b.z_hi = r.z_hi;
+  } else {
+    b.box = true;
+    b.area = c.container.size_x * c.container.size_y;
+    b.z_lo = margin;
+    b.z_hi = std::max(margin, analysis::free_surface(s, b.area) - margin);
+  }
+  return b;
+}
+
+core::StabilityThresholds thresholds(const Config& c) { return c.stability; }
+
+ledger::RngKey removal_key(const Config& c) {
+  return {c.seed, static_cast<std::uint64_t>(core::RngPurpose::Removal)};
+}
+}  // namespace
+
+std::string ledger_config_json(const Config& c_in) {
+  Config c = c_in;
+  c.threads = 0;
+  auto j = nlohmann::json::parse(to_json(c));
+  j.erase("threads");
+  return j.dump();
+}
+
+StateMeasures measure(const core::Engine& e, const Config& c) {
+  StateMeasures m;
+  const auto& s = e.grains();
+  const Bulk b = bulk_region(s, c);
+  double vol = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!b.contains(s.position[k])) continue;
+    const double r = s.radius[k];
+    vol += 4.0 / 3.0 * kPi * r * r * r;
+  }
+  m.phi = b.volume() > 0 ? vol / b.volume() : 0.0;
+  const auto cn = analysis::contact_numbers(e);
+  m.mean_z = cn.mean_z;
+  m.z = cn.z;
+  return m;
+}
+
+std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
+                                      const ProgressFn& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SedimentationSpec spec;
+  spec.grains = c.grains.count;
+  spec.radius = c.grains.radius;
+  spec.density = c.grains.density;
+  spec.container_radius = c.container.radius;
+  spec.periodic_box = c.container.kind == "periodic_box";
+  spec.box_x = c.container.size_x;
+  spec.box_y = c.container.size_y;
+  spec.lattice_gap = c.preparation.lattice_gap;
+  spec.jitter = c.preparation.jitter;
+  spec.seed = c.seed;
+  core::Engine prep(scene_for(c, c.preparation.medium), insertion_lattice(spec));
+  RelaxSchedule sched;
+  sched.max_time = c.preparation.max_time;
+  sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.dt()));
+  sched.max_interval = c.preparation.check_interval;
+  const RelaxOutcome out = relax(prep, thresholds(c), sched, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
+    if (!progress) return;
+    Progress p;
+    p.phase = "preparation";
+    p.time = e.time();
+    p.kinetic_ratio = cert.kinetic_ratio;
+    p.unbalanced_force = cert.unbalanced_force;
+    progress(p);
+  });
+  result.interrupted = out.interrupted;
+  // Step 0 continues in the campaign scene (the paper: μ = 1000, η = 0).
+  auto engine = std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), prep.checkpoint());
+  const StateMeasures m = measure(prep, c);
+  auto& r = result.record;
+  r.removed_id = -1;
+  r.removed_z = -1;
+  r.phi_after = m.phi;
+  r.mean_z = m.mean_z;
+  r.relaxation_steps = out.steps;
+  r.simulated_time = out.time;
+  r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
+  r.rng = {c.seed, static_cast<std::uint64_t>(core::RngPurpose::Insertion)};
+  r.wall_time = seconds_since(t0);
+  result.observables.contact_number = m.z;
+  return engine;
+}
+
+std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k, const std::vector<std::int32_t>& z) {
+  const auto& s = e.grains();
+  const auto& rule = c.campaign.selection.rule;
+  std::vector<std::size_t> candidates;
+  if (rule == "uniform") {
+    candidates.resize(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) candidates[i] = i;
+  } else if (rule == "bulk") {
+    const Bulk b = bulk_region(s, c);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (b.contains(s.position[i])) candidates.push_back(i);
+  } else {
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (z[i] == c.campaign.selection.contact_number) candidates.push_back(i);
+  }
+  if (candidates.empty())
+    throw std::runtime_error("step " + std::to_string(k) + ": no grain matches the selection rule \"" + rule + "\"");
+  // Counter (step, 0, 0): the draw depends on the step number only, not on
+  // how the run got there (resume, branch with rng_step_offset).
+  const core::CounterRng rng(c.seed, core::RngPurpose::Removal);
+  const auto pick = rng.below(candidates.size(), static_cast<std::uint64_t>(k + c.campaign.rng_step_offset), 0, 0);
+  return candidates[pick];
+}
+
+StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const std::atomic<bool>* stop,
+                        const ProgressFn& progress, const FrameHook* frames) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StepResult result;
+  auto& r = result.record;
+  const StateMeasures before = measure(e, c);
+  const std::size_t idx = choose_grain(e, c, k, before.z);
+  const core::GrainState parent = e.grains();
+  r.removed_id = static_cast<std::int64_t>(parent.id[idx]);
+  r.removed_z = before.z[idx];
+  r.phi_before = before.phi;
+  e.remove_grain(parent.id[idx]);
+  RelaxSchedule sched;
+  sched.max_time = c.campaign.max_relax_time;
+  sched.first_check = c.campaign.first_check_steps;
+  sched.max_interval = c.campaign.check_interval;
+  const std::int64_t start = e.step_count();
+  const RelaxOutcome out = relax(e, thresholds(c), sched, stop, [&](const core::Engine& en, const core::StabilityCertificate& cert) {
+    if (!progress) return;
+    Progress p;
+    p.phase = "removal";
+    p.step = k;
+    p.total = c.campaign.removals;
+    p.time = static_cast<double>(en.step_count() - start) * en.dt();
+    p.kinetic_ratio = cert.kinetic_ratio;
+    p.unbalanced_force = cert.unbalanced_force;
+    p.phi = before.phi;
+    progress(p);
+  }, frames);
+  result.interrupted = out.interrupted;
+  if (out.interrupted) return result;
+  const StateMeasures after = measure(e, c);
+  const auto& now = e.grains();
+  const double lx = c.container.kind == "periodic_box" ? c.container.size_x : 0.0;
+  const double ly = c.container.kind == "periodic_box" ? c.container.size_y : 0.0;
+  r.phi_after = after.phi;
+  r.mean_z = after.mean_z;
+  r.displacement_avg = analysis::mean_displacement_over_radius(parent, now, lx, ly);
+  r.relaxation_steps = out.steps;
+  r.simulated_time = out.time;
+  r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
+  r.rng = removal_key(c);
+  r.wall_time = seconds_since(t0);
+  result.observables.contact_number = after.z;
+  // Per-grain displacement since the parent (both id lists ascending).
+  result.observables.displacement.resize(now.size());
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    while (parent.id[j] < now.id[i]) ++j;
+    core::Vec3 d = now.position[i] - parent.position[j];
+    d.x += lx * static_cast<double>(now.image_x[i] - parent.image_x[j]);
+    d.y += ly * static_cast<double>(now.image_y[i] - parent.image_y[j]);
+    result.observables.displacement[i] = d;
+  }
+  return result;
+}
+
+std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Config& c) {
+  return std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), led.read_state(k));
+}
+
+CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Config& c, const std::atomic<bool>* stop,
+                            const ProgressFn& progress) {
+  for (std::int64_t k = led.steps(); k <= c.campaign.removals; ++k) {
+    if (stop && stop->load()) return CampaignStatus::Interrupted;
+    StepResult res = removal_step(e, c, k, stop, progress);
+    if (res.interrupted) return CampaignStatus::Interrupted;
+    led.append(e.checkpoint(), res.record, res.observables);
+  }
+  return CampaignStatus::Complete;
+}
+
+}  // namespace jamlab::experiments

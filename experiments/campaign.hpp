@@ -1,0 +1,79 @@
+#pragma once
+/// \file campaign.hpp
+/// The paper's protocols as ledger transactions: preparation (step 0) and
+/// removal steps (choose a grain with the counter-based RNG, remove it, relax,
+/// measure), and the campaign loop that commits each step.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/engine.hpp"
+#include "experiments/config.hpp"
+#include "experiments/relaxation.hpp"
+#include "ledger/ledger.hpp"
+
+namespace jamlab::experiments {
+
+/// Progress of a running protocol, for the terminal or the log.
+struct Progress {
+  std::string phase;               ///< "preparation" or "removal"
+  std::int64_t step = 0;           ///< ledger step being produced
+  std::int64_t total = 0;          ///< last step of the campaign
+  double time = 0;                 ///< simulated time in this relaxation [s]
+  double kinetic_ratio = 0;        ///< current certificate values
+  double unbalanced_force = 0;
+  double phi = -1;                 ///< last committed φ (-1: none yet)
+};
+
+/// Callback for progress reports (may be empty).
+using ProgressFn = std::function<void(const Progress&)>;
+
+/// One produced step, ready to commit.
+struct StepResult {
+  ledger::StepRecord record;        ///< record (the ledger fills hashes and build fields)
+  ledger::GrainObservables observables; ///< per-grain contact numbers and displacements
+  bool interrupted = false;         ///< abandoned by a stop request: do not commit
+};
+
+/// The resolved config as stored in a ledger: canonical JSON without the
+/// thread count (threads change no bit of the result; they are provenance).
+std::string ledger_config_json(const Config& c);
+
+/// Measures of a state: bulk packing fraction, contact numbers.
+struct StateMeasures {
+  double phi = 0;          ///< bulk packing fraction (centre-count estimator)
+  double mean_z = 0;       ///< mean contact number of non-rattlers
+  std::vector<std::int32_t> z; ///< per-grain contact numbers
+};
+/// Measure the engine's current state as the config says.
+StateMeasures measure(const core::Engine& e, const Config& c);
+
+/// Preparation: seeded insertion and sedimentation with the preparation
+/// medium. Returns an engine in the *campaign* scene holding the step-0 state,
+/// and fills `result` with step 0's record.
+std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
+                                      const ProgressFn& progress);
+
+/// Removal step k (k >= 1) on an engine holding the state of step k - 1:
+/// choose, remove, relax, measure. Throws core::Error or std::runtime_error
+/// ("no grain matches the selection rule").
+StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const std::atomic<bool>* stop,
+                        const ProgressFn& progress, const FrameHook* frames = nullptr);
+
+/// Which grain (storage index) step k removes, by the config's rule.
+std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k, const std::vector<std::int32_t>& z);
+
+/// Outcome of running a campaign loop.
+enum class CampaignStatus { Complete, Interrupted };
+
+/// Commit removal steps ledger.steps() .. c.campaign.removals into `led`,
+/// starting from `e` holding the state of the last committed step.
+CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Config& c, const std::atomic<bool>* stop,
+                            const ProgressFn& progress);
+
+/// An engine in the campaign scene restored from a committed step.
+std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Config& c);
+
+}  // namespace jamlab::experiments

@@ -1,0 +1,438 @@
+#include "experiments/config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+namespace jamlab::experiments {
+
+namespace {
+using json = nlohmann::json;
+
+/// Edit distance, for "did you mean" suggestions.
+std::size_t levenshtein(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+/// One key of a section: how to read it, write it and describe it. The same
+/// table drives parsing, the resolved config and the documented defaults.
+struct Field {
+  std::string name;
+  std::string doc;
+  std::function<void(const json&, const std::string&)> read;
+  std::function<json()> write;
+  std::function<std::vector<Field>()> children;  ///< for nested objects
+};
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw ConfigError("config: " + path + ": " + what);
+}
+
+double read_number(const json& v, const std::string& path) {
+  if (!v.is_number()) fail(path, "expected a number, got " + std::string(v.type_name()));
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) fail(path, "must be finite");
+  return d;
+}
+
+/// A number in a range; `lo_open` / `hi_open` make the bounds exclusive.
+Field number(const std::string& name, double& ref, const std::string& doc, double lo, double hi,
+             bool lo_open = false, bool hi_open = false) {
+  Field f{name, doc, {}, {}, {}};
+  f.read = [&ref, lo, hi, lo_open, hi_open](const json& v, const std::string& path) {
+    const double d = read_number(v, path);
+    const bool below = lo_open ? !(d > lo) : !(d >= lo);
+    const bool above = hi_open ? !(d < hi) : !(d <= hi);
+    if (below || above) {
+      std::string range = std::string(lo_open ? "(" : "[") + fmt(lo) + ", " +
+                          (hi == std::numeric_limits<double>::infinity() ? std::string("inf") : fmt(hi)) +
+                          (hi_open ? ")" : "]");
+      fail(path, "must be in " + range + ", got " + fmt(d));
+    }
+    ref = d;
+  };
+  f.write = [&ref] { return json(ref); };
+  return f;
+}
+
+template <class Int>
+Field integer(const std::string& name, Int& ref, const std::string& doc, std::int64_t lo, std::int64_t hi) {
+  Field f{name, doc, {}, {}, {}};
+  f.read = [&ref, lo, hi](const json& v, const std::string& path) {
+    if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
+      fail(path, "expected an integer, got " + std::string(v.is_number() ? "a fraction" : v.type_name()));
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+      fail(path, "must be <= " + std::to_string(hi));
+    const double d = v.get<double>();
+    if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+      fail(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + fmt(d));
+    ref = v.is_number_unsigned() ? static_cast<Int>(v.get<std::uint64_t>()) : static_cast<Int>(v.get<std::int64_t>());
+  };
+  f.write = [&ref] { return json(ref); };
+  return f;
+}
+
+Field boolean(const std::string& name, bool& ref, const std::string& doc) {
+  Field f{name, doc, {}, {}, {}};
+  f.read = [&ref](const json& v, const std::string& path) {
+    if (!v.is_boolean()) fail(path, "expected true or false, got " + std::string(v.type_name()));
+    ref = v.get<bool>();
+  };
+  f.write = [&ref] { return json(ref); };
+  return f;
+}
+
+Field choice(const std::string& name, std::string& ref, const std::string& doc, std::vector<std::string> options) {
+  Field f{name, doc, {}, {}, {}};
+  f.read = [&ref, options](const json& v, const std::string& path) {
+    if (!v.is_string()) fail(path, "expected a string, got " + std::string(v.type_name()));
+    const std::string s = v.get<std::string>();
+    if (std::find(options.begin(), options.end(), s) == options.end()) {
+      std::string all;
+      for (const auto& o : options) all += (all.empty() ? "" : ", ") + ("\"" + o + "\"");
+      fail(path, "\"" + s + "\" is not one of " + all);
+    }
+    ref = s;
+  };
+  f.write = [&ref] { return json(ref); };
+  return f;
+}
+
+Field text(const std::string& name, std::string& ref, const std::string& doc) {
+  Field f{name, doc, {}, {}, {}};
+  f.read = [&ref](const json& v, const std::string& path) {
+    if (!v.is_string()) fail(path, "expected a string, got " + std::string(v.type_name()));
+    ref = v.get<std::string>();
+  };
+  f.write = [&ref] { return json(ref); };
+  return f;
+}
+
+Field vec3(const std::string& name, core::Vec3& ref, const std::string& doc) {
+  Field f{name, doc, {}, {}, {}};
+  f.read = [&ref](const json& v, const std::string& path) {
+    if (!v.is_array() || v.size() != 3) fail(path, "expected an array of 3 numbers");
+    ref = {read_number(v[0], path + "[0]"), read_number(v[1], path + "[1]"), read_number(v[2], path + "[2]")};
+  };
+  f.write = [&ref] { return json::array({ref.x, ref.y, ref.z}); };
+  return f;
+}
+
+void read_object(const json& v, const std::string& path, const std::vector<Field>& fields);
+
+Field section(const std::string& name, const std::string& doc, std::function<std::vector<Field>()> children) {
+  Field f{name, doc, {}, {}, children};
+  f.read = [children](const json& v, const std::string& path) { read_object(v, path, children()); };
+  f.write = [children] {
+    json o = json::object();
+    for (const auto& c : children()) o[c.name] = c.write();
+    return o;
+  };
+  return f;
+}
+
+void read_object(const json& v, const std::string& path, const std::vector<Field>& fields) {
+  if (!v.is_object()) fail(path.empty() ? "(top level)" : path, "expected an object, got " + std::string(v.type_name()));
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    const std::string key = it.key();
+    const std::string kpath = path.empty() ? key : path + "." + key;
+    const auto f = std::find_if(fields.begin(), fields.end(), [&](const Field& x) { return x.name == key; });
+    if (f == fields.end()) {
+      std::string best;
+      std::size_t bd = 1000;
+      for (const auto& x : fields) {
+        const std::size_t d = levenshtein(key, x.name);
+        if (d < bd) { bd = d; best = x.name; }
+      }
+      std::string hint = best.empty() ? "" : "; did you mean \"" + (path.empty() ? best : path + "." + best) + "\"?";
+      fail(kpath, "unknown key" + hint);
+    }
+    f->read(it.value(), kpath);
+  }
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<Field> medium_fields(PhaseMedium& m) {
+  return {
+      number("friction", m.friction, "Coulomb friction coefficient mu", 0, kInf),
+      number("viscosity", m.viscosity, "fluid viscosity eta [Pa s]; Stokes drag when > 0", 0, kInf),
+      number("fluid_density", m.fluid_density, "fluid density [kg/m^3]; buoyancy when > 0", 0, kInf),
+  };
+}
+
+/// The full field table of a Config (bound to `c`).
+std::vector<Field> config_fields(Config& c) {
+  return {
+      integer("seed", c.seed, "campaign seed: insertion and removal random streams", 0,
+              std::numeric_limits<std::int64_t>::max()),
+      integer("threads", c.threads, "OpenMP threads (0: OpenMP default); --threads overrides", 0, 1024),
+      section("grains", "monodisperse spheres",
+              [&c] {
+                return std::vector<Field>{
+                    integer("count", c.grains.count, "number of grains N", 1, 10'000'000),
+                    number("radius", c.grains.radius, "sphere radius [m]", 0, kInf, true),
+                    number("density", c.grains.density, "grain density [kg/m^3]", 0, kInf, true),
+                };
+              }),
+      section("container", "container with a floor at z = 0",
+              [&c] {
+                return std::vector<Field>{
+                    choice("kind", c.container.kind, "\"cylinder\" or \"periodic_box\" (periodic in x and y)",
+                           {"cylinder", "periodic_box"}),
+                    number("radius", c.container.radius, "cylinder radius [m]", 0, kInf, true),
+                    number("size_x", c.container.size_x, "periodic box edge in x [m]", 0, kInf, true),
+                    number("size_y", c.container.size_y, "periodic box edge in y [m]", 0, kInf, true),
+                };
+              }),
+      section("contact", "contact law, paper eq. 1 and 2 (friction is set per phase)",
+              [&c] {
+                return std::vector<Field>{
+                    number("kn", c.contact.kn, "normal stiffness k_n [N/m]", 0, kInf, true),
+                    number("kt_over_kn", c.contact.kt_over_kn, "k_t / k_n", 0, kInf),
+                    number("restitution", c.contact.restitution, "normal restitution e in (0, 1]", 0, 1, true),
+                    number("ct_over_cn", c.contact.ct_over_cn, "tangential / normal damping C_t / C_n", 0, kInf),
+                    boolean("clip_tensile", c.contact.clip_tensile, "clip the normal force at zero (off: e is exact)"),
+                };
+              }),
+      vec3("gravity", c.gravity, "gravitational acceleration [m/s^2]"),
+      section("integration", "time step and blow-up detection",
+              [&c] {
+                return std::vector<Field>{
+                    number("dt", c.integration.dt, "time step [s]; 0: dt_fraction * contact time", 0, kInf),
+                    number("dt_fraction", c.integration.dt_fraction, "dt / t_c when dt is 0", 0, kInf, true),
+                    boolean("force_dt", c.integration.force_dt, "run even above the stability limit"),
+                    number("skin_fraction", c.integration.skin_fraction, "Verlet skin / largest diameter", 0, kInf,
+                           true),
+                    integer("blowup_check_interval", c.integration.blowup_check_interval,
+                            "steps between energy checks", 1, 1'000'000'000),
+                    number("max_overlap_fraction", c.integration.max_overlap_fraction,
+                           "overlap / smallest radius taken as a blow-up", 0, kInf, true),
+                };
+              }),
+      section("stability", "mechanical-stability certificate thresholds (docs/physics.md)",
+              [&c] {
+                return std::vector<Field>{
+                    number("kinetic_ratio", c.stability.kinetic_ratio, "mean KE / (m g R), constrained grains", 0,
+                           kInf),
+                    number("unbalanced_force", c.stability.unbalanced_force,
+                           "mean |F_net| / mean |F_contact|", 0, kInf),
+                    number("unbalanced_torque", c.stability.unbalanced_torque,
+                           "mean |tau_net| / (mean |F_contact| mean R)", 0, kInf),
+                    number("sliding_fraction", c.stability.sliding_fraction, "sliding contacts / contacts", 0, 1),
+                    number("max_force_ratio", c.stability.max_force_ratio, "max |F_net| / (m g) over grains", 0,
+                           kInf),
+                };
+              }),
+      section("preparation", "sedimentation into the container (step 0)",
+              [&c] {
+                auto v = medium_fields(c.preparation.medium);
+                v.push_back(number("lattice_gap", c.preparation.lattice_gap,
+                                   "insertion lattice spacing = 2R (1 + gap)", 0, kInf, true));
+                v.push_back(number("jitter", c.preparation.jitter, "random offset / gap, per axis", 0, 1));
+                v.push_back(number("max_time", c.preparation.max_time, "settling time limit [s]", 0, kInf, true));
+                v.push_back(number("check_interval", c.preparation.check_interval, "certificate check period [s]",
+                                   0, kInf, true));
+                return v;
+              }),
+      section("campaign", "removal campaign (steps 1..removals)",
+              [&c] {
+                auto v = medium_fields(c.campaign.medium);
+                v.push_back(integer("removals", c.campaign.removals, "number of removals", 0, 100'000'000));
+                v.push_back(section("selection", "which grain each removal takes", [&c] {
+                  return std::vector<Field>{
+                      choice("rule", c.campaign.selection.rule,
+                             "\"uniform\": any grain; \"bulk\": centre in the bulk region; \"contact_number\": "
+                             "grains with z = contact_number",
+                             {"uniform", "bulk", "contact_number"}),
+                      integer("contact_number", c.campaign.selection.contact_number,
+                              "z for rule contact_number", 0, 64),
+                  };
+                }));
+                v.push_back(number("max_relax_time", c.campaign.max_relax_time,
+                                   "relaxation limit per removal [s]; hitting it is recorded", 0, kInf, true));
+                v.push_back(number("check_interval", c.campaign.check_interval,
+                                   "longest certificate check period [s]", 0, kInf, true));
+                v.push_back(integer("first_check_steps", c.campaign.first_check_steps,
+                                    "first certificate check after this many steps, then doubling", 1,
+                                    1'000'000'000));
+                v.push_back(integer("rng_step_offset", c.campaign.rng_step_offset,
+                                    "added to the step number in the removal RNG counter (set by branch)", 0,
+                                    1'000'000'000'000));
+                return v;
+              }),
+      section("measure", "measures recorded with each step",
+              [&c] {
+                return std::vector<Field>{
+                    number("bulk_margin_diameters", c.measure.bulk_margin_diameters,
+                           "bulk region margin from walls, floor and free surface [diameters]", 0, kInf),
+                };
+              }),
+  };
+}
+
+void cross_checks(const Config& c) {
+  if (c.container.kind == "cylinder" && c.container.radius <= 2.0 * c.grains.radius)
+    fail("container.radius", "cylinder radius " + fmt(c.container.radius) +
+                                 " m is too small for grains of radius " + fmt(c.grains.radius) + " m");
+  if (c.container.kind == "periodic_box") {
+    const double need = 3.0 * 2.0 * c.grains.radius * (1.0 + c.integration.skin_fraction);
+    if (c.container.size_x < need || c.container.size_y < need)
+      fail("container.size_x", "periodic box edges must be at least " + fmt(need) +
+                                   " m (3 cells of diameter + skin)");
+  }
+  for (const PhaseMedium* m : {&c.preparation.medium, &c.campaign.medium})
+    if (m->fluid_density >= c.grains.density)
+      fail(m == &c.preparation.medium ? "preparation.fluid_density" : "campaign.fluid_density",
+           "fluid density " + fmt(m->fluid_density) + " >= grain density " + fmt(c.grains.density) +
+               ": grains would not settle");
+}
+}  // namespace
+
+Config parse_config(const std::string& json_text) {
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    throw ConfigError("config: not valid JSON (" + what.substr(what.find(']') + 2) + ")");
+  }
+  Config c;
+  if (!j.is_object()) fail("(top level)", "expected an object");
+  // "from" is handled here: it is the one optional section.
+  if (j.contains("from")) {
+    const json& f = j["from"];
+    if (!f.is_object()) fail("from", "expected an object {\"ledger\": DIR, \"step\": K}");
+    FromConfig fc;
+    read_object(f, "from",
+                {text("ledger", fc.ledger, "source ledger folder"),
+                 integer("step", fc.step, "its step", 0, std::numeric_limits<std::int64_t>::max())});
+    if (fc.ledger.empty()) fail("from.ledger", "must name a ledger folder");
+    c.from = fc;
+    j.erase("from");
+  }
+  read_object(j, "", config_fields(c));
+  cross_checks(c);
+  return c;
+}
+
+Config load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("config: cannot read " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str());
+}
+
+std::string to_json(const Config& c_in) {
+  Config c = c_in;  // the field table binds by reference
+  json o = json::object();
+  for (const auto& f : config_fields(c)) o[f.name] = f.write();
+  if (c.from) o["from"] = {{"ledger", c.from->ledger}, {"step", c.from->step}};
+  return o.dump(2);
+}
+
+namespace {
+void document(const std::vector<Field>& fields, int indent, std::ostringstream& out) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const Field& f = fields[k];
+    const bool last = k + 1 == fields.size();
+    out << pad << "// " << f.doc << "\n";
+    if (f.children) {
+      out << pad << "\"" << f.name << "\": {\n";
+      document(f.children(), indent + 2, out);
+      out << pad << "}" << (last ? "" : ",") << "\n";
+    } else {
+      out << pad << "\"" << f.name << "\": " << f.write().dump() << (last ? "" : ",") << "\n";
+    }
+  }
+}
+}  // namespace
+
+std::string defaults_documented() {
+  Config c;
+  std::ostringstream out;
+  out << "// jamlab default configuration. Every key is optional; unknown keys are errors.\n"
+         "// Lines starting with // are comments for reading; a config file is plain JSON.\n"
+         "// Add \"from\": {\"ledger\": DIR, \"step\": K} to start from a stored packing.\n{\n";
+  document(config_fields(c), 2, out);
+  out << "}\n";
+  return out.str();
+}
+
+std::string apply_override(const std::string& json_text, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set: expected key=value, got \"" + assignment + "\"");
+  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  json j = json::parse(json_text);
+  json* node = &j;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw ConfigError("--set: empty key component in \"" + key + "\"");
+    if (dot == std::string::npos) {
+      json v;
+      try {
+        v = json::parse(value);
+      } catch (const json::parse_error&) {
+        v = value;  // a bare word is a string
+      }
+      (*node)[part] = v;
+      break;
+    }
+    if (!node->contains(part) || !(*node)[part].is_object()) (*node)[part] = json::object();
+    node = &(*node)[part];
+    start = dot + 1;
+  }
+  return j.dump(2);
+}
+
+core::Scene scene_for(const Config& c, const PhaseMedium& m) {
+  core::Scene sc;
+  sc.law = c.contact;
+  sc.law.friction = m.friction;
+  sc.fluid.viscosity = m.viscosity;
+  sc.fluid.density = m.fluid_density;
+  sc.gravity = c.gravity;
+  sc.integration = c.integration;
+  sc.threads = c.threads;
+  sc.walls.push_back(core::Wall::floor(0.0));
+  if (c.container.kind == "cylinder") {
+    sc.walls.push_back(core::Wall::cylinder(c.container.radius));
+  } else {
+    sc.periodic.x = sc.periodic.y = true;
+    sc.periodic.x_lo = -0.5 * c.container.size_x;
+    sc.periodic.x_hi = 0.5 * c.container.size_x;
+    sc.periodic.y_lo = -0.5 * c.container.size_y;
+    sc.periodic.y_hi = 0.5 * c.container.size_y;
+  }
+  return sc;
+}
+
+}  // namespace jamlab::experiments

@@ -1,0 +1,115 @@
+#pragma once
+/// \file config.hpp
+/// The campaign configuration: typed structs, parsed from JSON with every key
+/// checked (unknown keys are errors that suggest the nearest valid one), and
+/// written back as the resolved config the ledger stores.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "core/scene.hpp"
+#include "core/stability.hpp"
+
+namespace jamlab::experiments {
+
+/// A configuration error: one complete line, naming the key path.
+class ConfigError : public std::runtime_error {
+ public:
+  /// Construct with a complete message.
+  explicit ConfigError(const std::string& msg) : std::runtime_error(msg) {}
+};
+
+/// The grains: monodisperse spheres for now.
+struct GrainsConfig {
+  std::int64_t count = 500;   ///< number of grains N
+  double radius = 0.005;      ///< sphere radius [m] (1 cm diameter, see docs/physics.md)
+  double density = 2700.0;    ///< ρ_p [kg/m³] (the paper's)
+};
+
+/// The container.
+struct ContainerConfig {
+  std::string kind = "cylinder";  ///< "cylinder" (with a floor) or "periodic_box" (x, y periodic, with a floor)
+  double radius = 0.04;           ///< cylinder radius [m]
+  double size_x = 0.1;            ///< periodic box edge in x [m]
+  double size_y = 0.1;            ///< periodic box edge in y [m]
+};
+
+/// Friction and fluid of one protocol phase (preparation or campaign).
+struct PhaseMedium {
+  double friction = 0.5;       ///< Coulomb μ
+  double viscosity = 0.0;      ///< η [Pa s]
+  double fluid_density = 0.0;  ///< ρ_f [kg/m³]
+};
+
+/// Preparation by sedimentation.
+struct PreparationConfig {
+  PhaseMedium medium{0.5, 0.0, 0.0}; ///< μ, η, ρ_f while settling
+  double lattice_gap = 0.1;          ///< insertion lattice spacing = 2R (1 + gap)
+  double jitter = 0.4;               ///< random offset per axis as a fraction of the gap
+  double max_time = 4.0;             ///< settling time limit [s]
+  double check_interval = 0.01;      ///< certificate check period [s]
+};
+
+/// Which grain a removal takes.
+struct SelectionConfig {
+  std::string rule = "uniform";  ///< "uniform" (any present grain), "bulk" (centre in the bulk region), "contact_number"
+  std::int64_t contact_number = 4; ///< z for rule "contact_number"
+};
+
+/// The removal campaign.
+struct CampaignConfig {
+  std::int64_t removals = 20;             ///< removals to perform (steps 1..removals)
+  PhaseMedium medium{1000.0, 0.0, 0.0};   ///< μ, η, ρ_f during relaxations (the paper: 1000, 0)
+  SelectionConfig selection;              ///< removal rule
+  double max_relax_time = 1.0;            ///< relaxation limit per removal [s]
+  double check_interval = 0.002;          ///< longest certificate check period [s]
+  std::int64_t first_check_steps = 50;    ///< first check after this many steps, then doubling
+  /// Offset of this ledger's step numbers in the RNG counter: a branch from
+  /// step K sets K, so its step j draws what the parent's step K + j drew.
+  std::int64_t rng_step_offset = 0;
+};
+
+/// Measures recorded with every step.
+struct MeasureConfig {
+  double bulk_margin_diameters = 4.0;  ///< bulk region: this many diameters from walls, floor and free surface
+};
+
+/// Start a campaign from a stored packing instead of preparing one.
+struct FromConfig {
+  std::string ledger;     ///< source ledger folder
+  std::int64_t step = 0;  ///< its step
+};
+
+/// The whole configuration.
+struct Config {
+  std::uint64_t seed = 1;            ///< campaign seed (insertion and removal streams)
+  int threads = 0;                   ///< OpenMP threads (0: default); the command line overrides
+  GrainsConfig grains;               ///< grains
+  ContainerConfig container;         ///< container
+  core::ContactLaw contact;          ///< contact law (friction comes from the phase)
+  core::Vec3 gravity{0, 0, -9.81};   ///< g [m/s²]
+  core::Integration integration;     ///< time step and safety
+  core::StabilityThresholds stability; ///< relaxation end criteria
+  PreparationConfig preparation;     ///< sedimentation
+  CampaignConfig campaign;           ///< removals
+  MeasureConfig measure;             ///< measures
+  std::optional<FromConfig> from;    ///< start from a stored packing
+};
+
+/// Parse and validate a JSON text. Throws ConfigError naming the key.
+Config parse_config(const std::string& json_text);
+/// Read and parse a file. Throws ConfigError (also for a missing file).
+Config load_config(const std::string& path);
+/// The resolved config as canonical JSON (every key, defaults filled in).
+std::string to_json(const Config& c);
+/// The default config as annotated JSON-with-comments (for `jamlab config --defaults`).
+std::string defaults_documented();
+/// Apply "a.b.c=value" (value parsed as JSON, else taken as a string) to a config JSON text.
+std::string apply_override(const std::string& json_text, const std::string& assignment);
+
+/// The core scene of a phase: the container walls, law with the phase's μ,
+/// gravity, fluid, integration and threads.
+core::Scene scene_for(const Config& c, const PhaseMedium& medium);
+
+}  // namespace jamlab::experiments
