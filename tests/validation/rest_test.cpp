@@ -1,0 +1,95 @@
+/// \file rest_test.cpp
+/// Static equilibrium: a single sphere resting on the floor, and a small pile
+/// sedimented into a cylinder, must come to rest and pass the mechanical
+/// stability certificate with its default thresholds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/stability.hpp"
+#include "experiments/sedimentation.hpp"
+#include "tests/validation/validation_support.hpp"
+
+namespace jamlab::validation {
+namespace {
+
+/// Overlap tolerance (relative) of the brief: at rest k_n δ = m g holds to
+/// round-off once the damped normal oscillation (e-folding time 1/(ζω₀) =
+/// 0.55 ms at e = 0.5) has decayed; 1e-6 needs 14 e-foldings (7.7 ms).
+constexpr double kOverlapTol = 1.0e-6;
+/// Settling time of the lone sphere [s] (90 e-foldings of the oscillation).
+constexpr double kRestTime = 0.05;
+
+/// A sphere released touching the floor settles at δ = m g / k_n.
+TEST(Rest, SingleGrainOnFloor) {
+  Scene sc;
+  sc.gravity = {0, 0, -kG};
+  sc.law.kn = kStiffness;
+  sc.walls = {Wall::floor(0.0)};
+  sc.threads = 1;
+  GrainSpec g;
+  g.position = {0, 0, kRadius};  // touching, δ = 0
+  Engine en(sc, {g});
+  en.step(static_cast<std::int64_t>(std::llround(kRestTime / en.dt())));
+  const double expected = sphere_mass() * kG / kStiffness;
+  const auto contacts = en.contacts();
+  ASSERT_EQ(contacts.size(), 1u);
+  report("resting grain overlap [m] (contact record)", expected, contacts[0].overlap);
+  report("resting grain overlap [m] (R - z)", expected, floor_overlap(en));
+  EXPECT_LT(rel_err(contacts[0].overlap, expected), kOverlapTol);
+  EXPECT_LT(rel_err(floor_overlap(en), expected), kOverlapTol);
+  const core::StabilityCertificate cert = en.stability();
+  std::printf("[measure] resting grain certificate: kinetic %.3e unbalanced force %.3e torque %.3e "
+              "sliding %.3f max force ratio %.3e\n",
+              cert.kinetic_ratio, cert.unbalanced_force, cert.unbalanced_torque,
+              cert.sliding_fraction, cert.max_force_ratio);
+  EXPECT_TRUE(cert.check(core::StabilityThresholds{}));
+}
+
+/// Grains in the small pile: a few layers of 5 in a 4-diameter cylinder.
+constexpr std::int64_t kPileGrains = 40;
+/// Cylinder radius of the pile [m] (four grain diameters).
+constexpr double kPileContainer = 0.02;
+/// Simulated-time budget of the pile [s]: the top layer falls ~9 cm (0.14 s),
+/// then the pile has to damp down to a kinetic ratio of 1e-8.
+constexpr double kPileMaxTime = 2.0;
+/// Weight balance tolerance (relative): at rest the vertical wall forces carry
+/// the whole weight N m g (pair forces cancel in the sum); the residual is
+/// Σ F_net, bounded by the certificate's unbalanced-force ratio (1e-3 of the
+/// mean contact force per grain), i.e. ~1e-3 of the weight.
+constexpr double kWeightTol = 1.0e-3;
+
+/// A 40-grain pile dropped into a cylinder settles and passes the certificate.
+TEST(Rest, SmallPileSettles) {
+  experiments::SedimentationSpec spec;
+  spec.grains = kPileGrains;
+  spec.container_radius = kPileContainer;
+  spec.max_time = kPileMaxTime;
+  spec.seed = 7;
+  Scene base;
+  base.threads = 1;
+  const Scene sc = experiments::cylinder_scene(spec, base);
+  Engine en(sc, experiments::insertion_lattice(spec));
+  const experiments::SedimentationResult r = experiments::settle(en, spec);
+  const core::StabilityCertificate cert = en.stability();
+  std::printf("[measure] pile: settled %d after %.3f s (%lld steps); kinetic %.3e unbalanced "
+              "force %.3e torque %.3e sliding %.3f max force ratio %.3e contacts %lld free %lld\n",
+              r.settled ? 1 : 0, r.simulated_time, static_cast<long long>(r.steps),
+              cert.kinetic_ratio, cert.unbalanced_force, cert.unbalanced_torque,
+              cert.sliding_fraction, cert.max_force_ratio, static_cast<long long>(cert.contacts),
+              static_cast<long long>(cert.free_grains));
+  EXPECT_TRUE(r.settled) << "pile did not settle within " << kPileMaxTime << " s";
+  EXPECT_TRUE(cert.check(core::StabilityThresholds{}));
+  // Every grain is held: at least one force-bearing contact each.
+  EXPECT_GE(cert.contacts, kPileGrains);
+  // Weight balance.
+  double wall_z = 0;
+  for (const auto& c : en.contacts())
+    if (c.j < 0) wall_z += c.force.z;
+  const double weight = static_cast<double>(kPileGrains) * sphere_mass() * kG;
+  report("pile: vertical wall force / weight", 1.0, wall_z / weight);
+  EXPECT_LT(rel_err(wall_z, weight), kWeightTol);
+}
+
+}  // namespace
+}  // namespace jamlab::validation

@@ -1,0 +1,262 @@
+/// \file time_step_test.cpp
+/// The explicit time-step limit: refused above it, stable below it, and the
+/// blow-up detector catching a forced step above it.
+///
+/// The engine states one limit per scene, contact_times(law, m*, R)
+/// .stability_limit for the most restrictive reduced mass present (two of the
+/// lightest grains, m* = m/2), and refuses a larger dt unless force_dt is set.
+/// A contact's own limit is the same formula with its own m* (m for a wall).
+///
+/// The real boundary of the scheme is measured here by bisection, for the
+/// normal and for the tangential mode of a sphere resting on the floor
+/// (m* = m), in units of that contact's stated limit, and compared with 1: the
+/// stated limit promises that every dt below it is stable.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "tests/validation/validation_support.hpp"
+
+namespace jamlab::validation {
+namespace {
+
+using core::Error;
+using core::ErrorKind;
+
+/// Restitution coefficients of the brief.
+constexpr double kRestitutions[] = {0.1, 0.5, 0.9};
+/// Below-limit factor of the brief.
+constexpr double kBelow = 0.95;
+/// Above-limit factor for the refusal (any factor > 1 must be refused).
+constexpr double kAbove = 1.01;
+/// Forced factor of the brief for the blow-up detector.
+constexpr double kForced = 1.5;
+/// Steps a resting contact must survive (≈ 1000 oscillation periods at the
+/// limit, enough for any growth factor above 1 + 5e-4 per step to be caught).
+constexpr std::int64_t kRestSteps = 20000;
+/// Steps within which a forced blow-up must be caught.
+constexpr std::int64_t kBlowUpSteps = 20000;
+/// Bisection iterations of the empirical boundary (resolution 2^-14 of the
+/// 0.2..1.6 bracket, ≈ 1e-4).
+constexpr int kBisections = 14;
+
+/// Scene for the time-step tests: floor, gravity, one thread.
+Scene floor_scene(double e) {
+  Scene sc;
+  sc.gravity = {0, 0, -kG};
+  sc.law.kn = kStiffness;
+  sc.law.restitution = e;
+  sc.walls = {Wall::floor(0.0)};
+  sc.threads = 1;
+  return sc;
+}
+
+/// The engine's stated limit for a scene of our spheres: lightest pair, m* = m/2.
+double engine_limit(const ContactLaw& law) {
+  return core::contact_times(law, 0.5 * sphere_mass(), kRadius).stability_limit;
+}
+
+/// The stated limit of a sphere–wall contact (m* = m).
+double wall_contact_limit(const ContactLaw& law) {
+  return core::contact_times(law, sphere_mass(), kRadius).stability_limit;
+}
+
+/// True when a sphere released touching the floor survives kRestSteps at dt
+/// (forced), finite and without a blow-up error.
+bool resting_contact_stable(double e, double dt) {
+  Scene sc = floor_scene(e);
+  sc.integration.dt = dt;
+  sc.integration.force_dt = true;
+  GrainSpec g;
+  g.position = {0, 0, kRadius};
+  try {
+    Engine en(sc, {g});
+    en.step(kRestSteps);
+    return core::is_finite(en.grains().velocity[0]) && core::is_finite(en.grains().position[0]);
+  } catch (const Error& err) {
+    return false;
+  }
+}
+
+/// Coulomb coefficient of the tangential-mode probe: large, so the Coulomb cap
+/// cannot bound a growing tangential oscillation (with μ = 0.5 the cap turns
+/// the instability into a bounded chatter that spins the sphere up).
+constexpr double kStickyMu = 1.0e3;
+/// Initial sliding speed that excites the tangential mode [m/s].
+constexpr double kSlideSpeed = 1.0e-3;
+
+/// True when a sphere resting on the floor, launched sliding at kSlideSpeed,
+/// settles into rolling (ω = (5/7) v₀ / R, angular momentum about the contact
+/// point) within kRestSteps at dt (forced) instead of spinning up.
+bool tangential_mode_stable(double e, double dt) {
+  Scene sc = floor_scene(e);
+  sc.law.friction = kStickyMu;
+  sc.integration.dt = dt;
+  sc.integration.force_dt = true;
+  GrainSpec g;
+  g.position = {0, 0, kRadius - sphere_mass() * kG / kStiffness};
+  g.velocity = {kSlideSpeed, 0, 0};
+  try {
+    Engine en(sc, {g});
+    en.step(kRestSteps);
+    const double rolling = 5.0 / 7.0 * kSlideSpeed / kRadius;
+    return std::abs(en.grains().angular_velocity[0].y) < 2.0 * rolling;
+  } catch (const Error& err) {
+    return false;
+  }
+}
+
+/// Bisection of a stability predicate over dt in units of `limit`.
+template <class Stable>
+double bisect_boundary(const Stable& stable, double limit) {
+  double lo = 0.2, hi = 1.6;  // bracket in units of the stated limit
+  EXPECT_TRUE(stable(lo * limit)) << "unstable at the bottom of the bracket";
+  EXPECT_FALSE(stable(hi * limit)) << "stable at the top of the bracket";
+  for (int k = 0; k < kBisections; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (stable(mid * limit) ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// A dt above the stated limit is refused with a clear error.
+TEST(TimeStep, RefusedAboveLimit) {
+  for (double e : kRestitutions) {
+    Scene sc = floor_scene(e);
+    sc.integration.dt = kAbove * engine_limit(sc.law);
+    GrainSpec g;
+    g.position = {0, 0, kRadius};
+    try {
+      Engine en(sc, {g});
+      ADD_FAILURE() << "dt = " << kAbove << " x limit accepted at e = " << e;
+    } catch (const Error& err) {
+      EXPECT_EQ(err.kind(), ErrorKind::TimeStepTooLarge);
+      EXPECT_NE(std::string(err.what()).find("stability limit"), std::string::npos) << err.what();
+    }
+  }
+}
+
+/// A head-on grain–grain collision at 0.95 of the stated limit stays finite and
+/// dissipative: 0 < e_measured <= 1 (the collision lasts only ~2-3 steps there,
+/// so accuracy is not expected, only sanity).
+TEST(TimeStep, CollisionStableBelowLimit) {
+  constexpr double kSpeed = 0.1;
+  for (double e : kRestitutions) {
+    Scene sc = zero_gravity_scene(e, 0.5);
+    sc.integration.dt = kBelow * engine_limit(sc.law);
+    GrainSpec a, b;
+    const double gap = kSpeed * sc.integration.dt * 2.5;
+    a.position = {-kRadius - 0.5 * gap, 0, 0};
+    a.velocity = {0.5 * kSpeed, 0, 0};
+    b.position = {kRadius + 0.5 * gap, 0, 0};
+    b.velocity = {-0.5 * kSpeed, 0, 0};
+    Engine en(sc, {a, b});
+    ASSERT_NO_THROW({
+      const bool done = run_through_contact(en, [&] { return pair_overlap(en); }, 1000);
+      EXPECT_TRUE(done);
+    });
+    const double measured = (en.grains().velocity[1].x - en.grains().velocity[0].x) / kSpeed;
+    report("collision at 0.95 limit e=" + std::to_string(e).substr(0, 3) + " restitution", e,
+           measured);
+    EXPECT_TRUE(std::isfinite(measured));
+    EXPECT_GT(measured, 0.0);
+    EXPECT_LE(measured, 1.0);
+  }
+}
+
+// NOTE (engine finding, see the suite report): this fails at e = 0.1. The
+// engine's limit is computed for the lightest pair (m* = m/2), so a floor
+// contact (m* = m) runs at ω₀ dt = 0.95 · 1.141 / sqrt(2) = 0.767, above the
+// scheme's real boundary ω₀ dt = 0.732 at ζ = 0.59 (see
+// RealBoundaryMatchesStatedLimit): the damping on the predicted velocity
+// v + a dt is less stable than the central-difference formula assumes.
+/// A sphere resting on the floor at 0.95 of the engine's stated limit (the
+/// largest dt a user gets without force_dt) is stable and settles at
+/// δ = m g / k_n.
+TEST(TimeStep, RestingContactStableBelowLimit) {
+  for (double e : kRestitutions) {
+    Scene sc = floor_scene(e);
+    sc.integration.dt = kBelow * engine_limit(sc.law);
+    GrainSpec g;
+    g.position = {0, 0, kRadius};
+    const std::string tag = "resting at 0.95 engine limit e=" + std::to_string(e).substr(0, 3);
+    try {
+      Engine en(sc, {g});
+      en.step(kRestSteps);
+      const double expected = sphere_mass() * kG / kStiffness;
+      report(tag + " overlap [m]", expected, floor_overlap(en));
+      EXPECT_LT(rel_err(floor_overlap(en), expected), 1e-6) << tag;
+    } catch (const Error& err) {
+      ADD_FAILURE() << tag << ": " << err.what();
+    }
+  }
+}
+
+// NOTE (engine finding, see the suite report): fails for all three e. The
+// measured boundaries are 0.642 (e = 0.1), 0.815 (e = 0.5) and 0.967
+// (e = 0.9) of the stated limit (2/ω₀)(sqrt(1+ζ²) - ζ), which is the
+// central-difference result; velocity Verlet with the damping force on the
+// predicted velocity v(t) + a(t) dt has a smaller stable range (the measured
+// values match the eigenvalues of that scheme's 3x3 step map to 4 digits).
+/// The real stability boundary of a resting (normal-mode) contact, measured by
+/// bisection, is at or above the stated limit of that contact.
+TEST(TimeStep, RealBoundaryMatchesStatedLimit) {
+  for (double e : kRestitutions) {
+    const double limit = wall_contact_limit(floor_scene(e).law);
+    const double boundary =
+        bisect_boundary([e](double dt) { return resting_contact_stable(e, dt); }, limit);
+    report("normal-mode stability boundary / stated limit e=" + std::to_string(e).substr(0, 3),
+           1.0, boundary);
+    EXPECT_GE(boundary, 1.0) << "stated limit is not stable at e = " << e;
+  }
+}
+
+// NOTE (engine finding, see the suite report): fails for all three e, with
+// boundaries 0.401 (e = 0.1), 0.617 (e = 0.5), 0.920 (e = 0.9) of the stated
+// limit. contact_times() takes the tangential mode's frequency right
+// (ω_t = sqrt(3.5 k_t/m*) = ω₀ for k_t/k_n = 2/7) but not its damping ratio:
+// ζ_t = C_t / (2 sqrt(k_t m_t)) with m_t = m*/3.5 is
+// (C_t/C_n) ζ sqrt(k_n m* / (k_t m_t)) = 0.5 · 3.5 ζ = 1.75 ζ, whereas the
+// code uses ζ·C_t/C_n (and, when ω_t = ω₀, the normal ζ). The measured
+// boundaries match the same 3x3 step map at ζ_t = 1.75 ζ.
+/// The tangential (stick) mode of a resting contact is stable up to the
+/// stated limit as well.
+TEST(TimeStep, RealBoundaryTangentialMode) {
+  for (double e : kRestitutions) {
+    const double limit = wall_contact_limit(floor_scene(e).law);
+    const double boundary =
+        bisect_boundary([e](double dt) { return tangential_mode_stable(e, dt); }, limit);
+    report("tangential-mode stability boundary / stated limit e=" +
+               std::to_string(e).substr(0, 3),
+           1.0, boundary);
+    EXPECT_GE(boundary, 1.0) << "stated limit is not stable at e = " << e;
+  }
+}
+
+/// Forcing dt = 1.5 x the stated limit: the blow-up detector stops a sphere
+/// resting on the floor with a BlowUp error naming the step. (1.5 x the pair
+/// limit is 1.06 x the floor contact's own stated limit, above the real
+/// boundary for every e.)
+TEST(TimeStep, BlowUpDetectedWhenForced) {
+  for (double e : kRestitutions) {
+    Scene sc = floor_scene(e);
+    sc.integration.dt = kForced * engine_limit(sc.law);
+    sc.integration.force_dt = true;
+    GrainSpec g;
+    g.position = {0, 0, kRadius - sphere_mass() * kG / kStiffness};  // at equilibrium
+    Engine en(sc, {g});
+    try {
+      en.step(kBlowUpSteps);
+      ADD_FAILURE() << "no blow-up detected at e = " << e << " after " << kBlowUpSteps << " steps";
+    } catch (const Error& err) {
+      EXPECT_EQ(err.kind(), ErrorKind::BlowUp);
+      EXPECT_NE(std::string(err.what()).find("blow-up at step"), std::string::npos) << err.what();
+      std::printf("[measure] forced 1.5x limit e=%.1f: caught at step %lld: %s\n", e,
+                  static_cast<long long>(en.step_count()), err.what());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace jamlab::validation
