@@ -70,7 +70,8 @@ void write(const std::filesystem::path& p, const std::string& kind, std::uint64_
   });
   constexpr std::size_t kEndLine = 4 + 16 + 1;  // "end " + hex + "\n"
   for (auto& r : ranges) {
-    if (r.offset < userblock || r.offset + r.length > bytes.size() || r.length == 0) continue;
+    if (r.offset < userblock || r.length == 0 || r.length > bytes.size() || r.offset > bytes.size() - r.length)
+      continue;
     r.hash = XXH3_64bits(bytes.data() + r.offset, r.length);
     std::string line = "r " + hex64(r.hash) + ' ' + std::to_string(r.offset) + ' ' + std::to_string(r.length) + ' ' +
                        r.name + '\n';
@@ -185,7 +186,7 @@ Check check(const std::filesystem::path& p, const std::string& expected_kind, bo
   // Name the damaged objects: every range whose own hash fails.
   std::string fields;
   for (const auto& r : c.header.ranges) {
-    if (r.offset + r.length > b.size()) continue;
+    if (r.length > b.size() || r.offset > b.size() - r.length) continue;  // overflow-safe
     if (XXH3_64bits(b.data() + r.offset, r.length) != r.hash) fields += (fields.empty() ? "" : ", ") + r.name;
   }
   if (fields.empty()) fields = "HDF5 metadata (superblock, B-trees or heaps: outside every dataset and object header)";

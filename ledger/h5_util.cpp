@@ -527,8 +527,7 @@ struct RangeWalk {
   std::string where;  ///< object and call that failed
 };
 
-herr_t visit_object(hid_t root, const char* name, const H5O_info_t* info, void* data) {
-  auto* w = static_cast<RangeWalk*>(data);
+herr_t visit_object_impl(hid_t root, const char* name, const H5O_info_t* info, RangeWalk* w) {
   const std::string path = std::string(name) == "." ? "/" : "/" + std::string(name);
   if (info->hdr.nchunks == 1 && info->addr != HADDR_UNDEF)
     w->out->push_back({path + " (object header)", w->base + info->addr, info->hdr.space.total});
@@ -569,11 +568,23 @@ herr_t visit_object(hid_t root, const char* name, const H5O_info_t* info, void* 
   }
   return 0;
 }
+
+/// HDF5 calls this from C: no exception may cross it.
+herr_t visit_object(hid_t root, const char* name, const H5O_info_t* info, void* data) noexcept {
+  auto* w = static_cast<RangeWalk*>(data);
+  try {
+    return visit_object_impl(root, name, info, w);
+  } catch (const std::exception& e) {
+    w->failed = true;
+    w->where = std::string(name) + ": " + e.what();
+    return -1;
+  }
+}
 }  // namespace
 
 std::vector<ObjectRange> object_ranges(hid_t file, std::uint64_t base) {
   std::vector<ObjectRange> out;
-  RangeWalk w{&out, base};
+  RangeWalk w{&out, base, false, {}};
   if (H5Ovisit2(file, H5_INDEX_NAME, H5_ITER_INC, visit_object, &w, H5O_INFO_BASIC | H5O_INFO_HDR) < 0 || w.failed)
     fail(w.where.empty() ? "/" : w.where, "cannot walk objects");
   return out;

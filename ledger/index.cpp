@@ -95,8 +95,7 @@ struct LinkWalk {
   bool failed = false;
 };
 
-herr_t visit_link(hid_t g, const char* name, const H5L_info_t* info, void* data) {
-  auto* w = static_cast<LinkWalk*>(data);
+herr_t visit_link_impl(hid_t g, const char* name, const H5L_info_t* info, LinkWalk* w) {
   if (info->type != H5L_TYPE_EXTERNAL) {
     w->out->emplace_back(std::string("states/") + name, "");
     return 0;
@@ -109,6 +108,17 @@ herr_t visit_link(hid_t g, const char* name, const H5L_info_t* info, void* data)
   if (H5Lunpack_elink_val(buf.data(), info->u.val_size, &flags, &file, &obj) < 0) { w->failed = true; return -1; }
   w->out->emplace_back(std::string("states/") + name, std::string(file) + ":" + obj);
   return 0;
+}
+
+/// HDF5 calls this from C: no exception may cross it.
+herr_t visit_link(hid_t g, const char* name, const H5L_info_t* info, void* data) noexcept {
+  auto* w = static_cast<LinkWalk*>(data);
+  try {
+    return visit_link_impl(g, name, info, w);
+  } catch (...) {
+    w->failed = true;
+    return -1;
+  }
 }
 }  // namespace
 

@@ -24,6 +24,7 @@ namespace {
 std::map<std::int64_t, stdfs::path> list_steps(const stdfs::path& steps, std::vector<stdfs::path>* tmp_leftovers) {
   std::map<std::int64_t, stdfs::path> out;
   std::error_code ec;
+  if (!stdfs::is_directory(steps, ec)) return out;  // reported as "no step files" by the caller
   for (const auto& e : stdfs::directory_iterator(steps, ec)) {
     const std::string name = e.path().filename().string();
     if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) {

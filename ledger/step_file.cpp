@@ -230,10 +230,13 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
 
 StepRecord read_step_record(const std::filesystem::path& p, const std::string& display, StepIdentity& id) {
   h5::init();
-  const auto chk = seal::check(p, "step", false);
+  // Full seal check even for the record alone: HDF5 only ever parses bytes
+  // that match their seal, so a damaged file cannot reach (and crash, or
+  // leak inside) the HDF5 library. Costs one read + XXH3 of the file.
+  const auto chk = seal::check(p, "step", true);
   if (!chk.ok) throw FileError(chk.error, display, chk.field, chk.message);
   try {
-    h5::Handle f = h5::open_file(p);
+    h5::Handle f = h5::open_image(chk.bytes, display);
     id = read_identity(f.get());
     return read_record(f.get());
   } catch (const h5::Failure& e) {

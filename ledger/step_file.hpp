@@ -33,8 +33,8 @@ struct StepIdentity {
   bool has_displacement = false;   ///< particles/grains/displacement is stored
 };
 
-/// Read only the record (cheap: the seal's size is checked, not the body
-/// hash; HDF5's own metadata checksums guard the attributes). Throws FileError.
+/// Read only the record and root attributes (after the full seal check, like
+/// every read). Throws FileError.
 StepRecord read_step_record(const std::filesystem::path& p, const std::string& display, StepIdentity& id);
 
 /// Everything in a step file.

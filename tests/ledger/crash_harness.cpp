@@ -69,9 +69,9 @@ Child spawn_writer(const CrashOptions& o, const stdfs::path& dir, int point, int
   return c;
 }
 
-/// Read the child's reports until EOF; the last complete line is the last commit.
-std::int64_t drain(int fd) {
-  std::string text;
+/// Read the child's reports until EOF; the last complete line is the last
+/// commit. `text` holds what was read before (see wait_first_report).
+std::int64_t drain(int fd, std::string text = {}) {
   char buf[4096];
   ssize_t r;
   while ((r = ::read(fd, buf, sizeof buf)) != 0) {
@@ -134,20 +134,41 @@ CrashResult check(const CrashOptions& o, const stdfs::path& dir, std::int64_t co
   return res;
 }
 
-CrashResult run_trial(const CrashOptions& o, const std::string& name, int delay_us, int point, int nth) {
+/// Block until the child's first report line (step 0 committed) or EOF.
+std::string wait_first_report(int fd) {
+  std::string text;
+  char ch;
+  while (true) {
+    const ssize_t r = ::read(fd, &ch, 1);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    text += ch;
+    if (ch == '\n') break;
+  }
+  return text;
+}
+
+CrashResult run_trial(const CrashOptions& o, const std::string& name, int delay_us, bool after_create, int point,
+                      int nth) {
   const stdfs::path folder = o.work / name;
   stdfs::remove_all(folder);
   stdfs::create_directories(folder);
   const stdfs::path dir = folder / "t.ledger";
   Child c = spawn_writer(o, dir, point, nth);
+  std::string early;
   if (delay_us >= 0) {
+    // Timed from spawn, kills cover process start and create(); timed from
+    // the first report, they land among appends whatever the machine's speed.
+    if (after_create) early = wait_first_report(c.out);
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
     ::kill(c.pid, SIGKILL);
   }
-  const std::int64_t committed = drain(c.out);
+  const std::int64_t committed = drain(c.out, early);
   int status = 0;
   ::waitpid(c.pid, &status, 0);
-  std::string how = name + (delay_us >= 0 ? " (kill after " + std::to_string(delay_us) + " us)" : "");
+  std::string how = name + (delay_us >= 0 ? " (kill " + std::to_string(delay_us) + " us after " +
+                                               (after_create ? "step 0 was reported)" : "spawn)")
+                                         : "");
   if (!(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)) {
     CrashResult r;
     r.message = how + ": writer was not killed (exit status " + std::to_string(status) +
@@ -161,13 +182,15 @@ CrashResult run_trial(const CrashOptions& o, const std::string& name, int delay_
 }  // namespace
 
 CrashResult random_kill_trial(const CrashOptions& o, int trial) {
-  const int delay = static_cast<int>(mix(o.seed * 1000003u + static_cast<std::uint64_t>(trial)) %
-                                     static_cast<std::uint64_t>(o.max_delay_us + 1));
-  return run_trial(o, "trial-" + std::to_string(trial), delay, -1, 0);
+  const std::uint64_t r = mix(o.seed * 1000003u + static_cast<std::uint64_t>(trial));
+  const int delay = static_cast<int>(r % static_cast<std::uint64_t>(o.max_delay_us + 1));
+  // One trial in four is timed from spawn (kills during start-up and create).
+  const bool after_create = (r >> 32) % 4 != 0;
+  return run_trial(o, "trial-" + std::to_string(trial), delay, after_create, -1, 0);
 }
 
 CrashResult commit_point_trial(const CrashOptions& o, int point, int nth) {
-  return run_trial(o, "point-" + std::to_string(point) + "-" + std::to_string(nth), -1, point, nth);
+  return run_trial(o, "point-" + std::to_string(point) + "-" + std::to_string(nth), -1, false, point, nth);
 }
 
 int crash_writer_main(const stdfs::path& dir, std::size_t grains, std::uint64_t seed, int steps, int point, int nth) {

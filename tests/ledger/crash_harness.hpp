@@ -19,7 +19,9 @@ struct CrashOptions {
   std::filesystem::path work;     ///< folder for the trial ledgers (must exist)
   std::uint64_t seed = 1;         ///< seeds kill instants and data
   std::size_t grains = 200;       ///< grains per synthetic state
-  int max_delay_us = 250000;      ///< kill instants uniform in [0, max_delay_us] after spawn
+  /// Kill instants uniform in [0, max_delay_us] after spawn (one trial in
+  /// four) or after the writer reported step 0 (the others).
+  int max_delay_us = 150000;
   bool keep = false;              ///< keep trial folders (for debugging)
 };
 

@@ -32,7 +32,8 @@ TEST(Crash, RandomSigkillInstants) {
   }
   std::printf("%d passed, %d failed (%d killed before step 0 was reported, %d after step 1 or later)\n", passed,
               trials - passed, before_create, mid_campaign);
-  // Not vacuous: most kills must land while steps are being appended.
+  // Not vacuous: most kills land while steps are being appended (3 in 4 are
+  // timed from the first commit), some during start-up and create.
   EXPECT_GE(mid_campaign, trials / 2);
 }
 
