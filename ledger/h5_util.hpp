@@ -104,14 +104,16 @@ void write_attr(hid_t loc, const std::string& name, const std::vector<std::int32
 void write_attr(hid_t loc, const std::string& name, const std::vector<double>& v);       ///< float64[n]
 void write_attr(hid_t loc, const std::string& name, const std::vector<std::string>& v);  ///< fixed-length string[n]
 
-std::int64_t read_attr_i64(hid_t loc, const std::string& name, const std::string& object);
-std::uint64_t read_attr_u64(hid_t loc, const std::string& name, const std::string& object);
-std::int32_t read_attr_i32(hid_t loc, const std::string& name, const std::string& object);
-double read_attr_f64(hid_t loc, const std::string& name, const std::string& object);
-bool read_attr_bool(hid_t loc, const std::string& name, const std::string& object);
-std::string read_attr_str(hid_t loc, const std::string& name, const std::string& object);
-std::vector<double> read_attr_f64s(hid_t loc, const std::string& name, const std::string& object);
-std::vector<std::int32_t> read_attr_i32s(hid_t loc, const std::string& name, const std::string& object);
+// Readers: the stored type must be exactly the one written above (no
+// conversion), else Failure naming "<object> attribute <name>".
+std::int64_t read_attr_i64(hid_t loc, const std::string& name, const std::string& object);   ///< int64 scalar
+std::uint64_t read_attr_u64(hid_t loc, const std::string& name, const std::string& object);  ///< uint64 scalar
+std::int32_t read_attr_i32(hid_t loc, const std::string& name, const std::string& object);   ///< int32 scalar
+double read_attr_f64(hid_t loc, const std::string& name, const std::string& object);         ///< float64 scalar
+bool read_attr_bool(hid_t loc, const std::string& name, const std::string& object);          ///< int8 0/1
+std::string read_attr_str(hid_t loc, const std::string& name, const std::string& object);    ///< fixed-length string
+std::vector<double> read_attr_f64s(hid_t loc, const std::string& name, const std::string& object);       ///< float64[n]
+std::vector<std::int32_t> read_attr_i32s(hid_t loc, const std::string& name, const std::string& object); ///< int32[n]
 /// True when `loc` has an attribute `name`.
 bool has_attr(hid_t loc, const std::string& name);
 

@@ -81,8 +81,11 @@ class Ledger {
   /// verify() can report them).
   static Ledger open(const std::filesystem::path& dir, Mode mode = Mode::Read);
 
+  /// Move (the lock moves with the object).
   Ledger(Ledger&&) noexcept;
+  /// Move-assign (releases this object's lock first).
   Ledger& operator=(Ledger&&) noexcept;
+  /// Releases the writer lock, if held.
   ~Ledger();
 
   /// Commit the next step (k = steps()): writes steps/k.h5 atomically, then
@@ -96,7 +99,8 @@ class Ledger {
   core::Checkpoint read_state(std::int64_t k) const;
   /// The full record of step k, from its step file.
   StepRecord read_record(std::int64_t k) const;
-  /// The fixed-size fields of step k's record, from memory (strings empty).
+  /// The fixed-size fields of step k's record, from memory (strings empty);
+  /// the reference is valid until the next append().
   const StepRecord& summary(std::int64_t k) const;
   /// Per-grain observables stored with step k (empty vectors when none).
   GrainObservables read_observables(std::int64_t k) const;

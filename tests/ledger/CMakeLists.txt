@@ -26,7 +26,10 @@ function(ledger_gtest name)
     JAMLAB_LEDGER_CRASH_HARNESS="$<TARGET_FILE:ledger_crash_harness>"
     JAMLAB_LEDGER_HASH_TOOL="$<TARGET_FILE:ledger_hash_tool>")
   add_dependencies(${name} ledger_crash_harness ledger_hash_tool)
-  gtest_discover_tests(${name} TEST_PREFIX "ledger." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Same environment as jamlab_add_gtest: one OpenMP thread, no busy-waiting
+  # pool competing with the child processes these tests start.
+  gtest_discover_tests(${name} TEST_PREFIX "ledger." DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 ledger_gtest(ledger_tests
