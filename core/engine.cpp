@@ -7,6 +7,8 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Dense>
+
 #include "core/force_kernel.hpp"
 
 namespace jamlab::core {
@@ -40,26 +42,69 @@ double damping_ratio(double e) {
   return -l / std::sqrt(kPi * kPi + l * l);
 }
 
+double critical_step(double omega, double zeta) {
+  // The engine's update for one linear spring-dashpot mode x'' = -ω² x - 2ζω x',
+  // with a the acceleration from the last force evaluation and the dashpot fed
+  // the predicted velocity v + a dt:
+  //   x' = x + dt v + dt²/2 a,   a' = -ω² x' - 2ζω (v + dt a),   v' = v + dt/2 (a + a').
+  // It is stable while the spectral radius of this 3×3 map is <= 1. (The
+  // textbook central-difference bound (2/ω)(sqrt(1+ζ²) - ζ) overstates it:
+  // the predicted velocity is less stable than the half-step one.)
+  if (!(omega > 0.0)) return std::numeric_limits<double>::infinity();
+  // In units where ω = 1 (dt scales as 1/ω): keeps the matrix well scaled.
+  auto radius = [&](double dt) {
+    constexpr double omega = 1.0;
+    const double h = 0.5 * dt;
+    Eigen::Matrix3d m;
+    const Eigen::RowVector3d xr(1.0, dt, dt * h);
+    const Eigen::RowVector3d ar = -omega * omega * xr - 2.0 * zeta * omega * Eigen::RowVector3d(0.0, 1.0, dt);
+    m.row(0) = xr;
+    m.row(2) = ar;
+    m.row(1) = Eigen::RowVector3d(0.0, 1.0, h) + h * ar;
+    return m.eigenvalues().cwiseAbs().maxCoeff();
+  };
+  // Scan up from zero in steps of 1% of 2/ω (the undamped bound), then bisect
+  // the first unstable interval; 1e-9 absorbs the eigen-solver's round-off
+  // (undamped modes sit exactly on the unit circle).
+  const double top = 2.0;
+  double lo = 0.0, hi = top;
+  for (int k = 1; k <= 100; ++k) {
+    const double dt = top * k / 100.0;
+    if (radius(dt) > 1.0 + 1e-9) { hi = dt; break; }
+    lo = dt;
+  }
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (radius(mid) > 1.0 + 1e-9 ? hi : lo) = mid;
+  }
+  return lo / omega;
+}
+
 ContactTimes contact_times(const ContactLaw& law, double mstar, double radius) {
+  (void)radius;
   ContactTimes t;
   t.damping_ratio = damping_ratio(law.restitution);
   t.normal_damping = 2.0 * t.damping_ratio * std::sqrt(mstar * law.kn);
   const double w0 = std::sqrt(law.kn / mstar);
   const double h = t.normal_damping / (2.0 * mstar);
   t.contact_time = kPi / std::sqrt(w0 * w0 - h * h);
-  // Tangential mode of two spheres (or a sphere and a wall): the spring k_t acts
-  // on the effective mass 1/m_t = 1/m* + Σ R²/I, which for solid spheres is
-  // (2/7) m*. Only the contact's own modes are counted; a dense packing couples
-  // several contacts, hence the default dt = t_c / 50, far below this limit.
-  const double inertia_factor = 3.5;  // m* / m_t for solid spheres
-  (void)radius;
-  const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
-  const double wmax = std::max(w0, wt);
-  // Critical step of the explicit central-difference scheme with damping ratio ζ
-  // (Belytschko et al., Nonlinear Finite Elements, §6.2): dt = (2/ω)(sqrt(1+ζ²) - ζ).
-  const double zeta_t = t.damping_ratio * (wmax == wt ? law.ct_over_cn : 1.0);
-  const double zeta = (wmax == w0) ? t.damping_ratio : zeta_t;
-  t.stability_limit = (2.0 / wmax) * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  // Tangential mode of two spheres (or a sphere and a wall): the spring k_t
+  // acts on the effective mass 1/m_t = 1/m* + Σ R²/I, which for solid spheres
+  // is m* / 3.5, and its dashpot C_t = (C_t/C_n) C_n gives the damping ratio
+  // ζ_t = (C_t/C_n) ζ / sqrt((k_t/k_n) / 3.5) (1.75 ζ with the defaults).
+  // Only a contact's own modes are counted; several contacts on one grain
+  // stiffen it further, hence the default dt = t_c / 50, far below the limit.
+  constexpr double inertia_factor = 3.5;  // m* / m_t for solid spheres
+  double limit = critical_step(w0, t.damping_ratio);
+  if (law.kt_over_kn > 0.0) {
+    const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
+    const double zeta_t = law.ct_over_cn * t.damping_ratio / std::sqrt(law.kt_over_kn / inertia_factor);
+    limit = std::min(limit, critical_step(wt, zeta_t));
+  }
+  // 1% below the spectral boundary: right at it the step map is neutrally
+  // stable and Verlet's energy oscillation is large enough to trip the
+  // blow-up detector's energy check.
+  t.stability_limit = 0.99 * limit;
   return t;
 }
 
@@ -149,6 +194,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
   }
   kernel_->update_neighbours(state_, true);
   kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  reset_energy_baseline();
 }
 
 Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(scene) {
@@ -187,6 +233,7 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(scene) {
   kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
   state_.force = std::move(f);
   state_.torque = std::move(t);
+  reset_energy_baseline();
 }
 
 Engine::~Engine() = default;
@@ -368,6 +415,13 @@ void Engine::step(std::int64_t nsteps) {
   }
 }
 
+void Engine::reset_energy_baseline() {
+  const EngineDiagnostics d = diagnostics();
+  last_energy_ = d.kinetic_energy + d.elastic_energy + d.potential_energy;
+  last_active_ = d.kinetic_energy + d.elastic_energy;
+  have_last_energy_ = true;
+}
+
 void Engine::check_blowup() {
   const EngineDiagnostics d = diagnostics();
   const double e = d.kinetic_energy + d.elastic_energy + d.potential_energy;
@@ -418,7 +472,7 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   refresh_derived();
   kernel_->update_neighbours(state_, true);
   kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
-  have_last_energy_ = false;
+  reset_energy_baseline();
   return next_id_++;
 }
 
@@ -433,7 +487,7 @@ void Engine::remove_grain(GrainId id) {
   kernel_->update_neighbours(state_, true);
   // F(t) without the removed grain, at the same instant (no spring increment).
   kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
-  have_last_energy_ = false;
+  reset_energy_baseline();
 }
 
 EngineDiagnostics Engine::diagnostics() const {

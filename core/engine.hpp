@@ -56,6 +56,10 @@ struct ContactTimes {
 
 /// ζ from the restitution coefficient e (e = 1 gives 0).
 double damping_ratio(double restitution);
+/// Largest stable time step of the engine's scheme for one spring-dashpot
+/// mode of angular frequency ω and damping ratio ζ (spectral radius of the
+/// one-step map, see docs/physics.md).
+double critical_step(double omega, double zeta);
 /// C_n, t_c and the stability limit for reduced mass m* (see docs/physics.md).
 ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius);
 
@@ -142,6 +146,7 @@ class Engine {
   void compute_forces();
   void check_blowup();
   void refresh_derived();
+  void reset_energy_baseline();
 
   Scene scene_;
   GrainState state_;

@@ -110,7 +110,7 @@ bool tangential_mode_stable(double e, double dt) {
 /// Bisection of a stability predicate over dt in units of `limit`.
 template <class Stable>
 double bisect_boundary(const Stable& stable, double limit) {
-  double lo = 0.2, hi = 1.6;  // bracket in units of the stated limit
+  double lo = 0.2, hi = 2.5;  // bracket in units of the stated limit
   EXPECT_TRUE(stable(lo * limit)) << "unstable at the bottom of the bracket";
   EXPECT_FALSE(stable(hi * limit)) << "stable at the top of the bracket";
   for (int k = 0; k < kBisections; ++k) {
@@ -235,16 +235,24 @@ TEST(TimeStep, RealBoundaryTangentialMode) {
 }
 
 /// Forcing dt = 1.5 x the stated limit: the blow-up detector stops a sphere
-/// resting on the floor with a BlowUp error naming the step. (1.5 x the pair
-/// limit is 1.06 x the floor contact's own stated limit, above the real
-/// boundary for every e.)
+/// resting on the floor with a BlowUp error naming the step. The stated limit
+/// is that of the most restrictive mode, the tangential (stick) one, so the
+/// scene excites it: a small sliding speed and μ = kStickyMu, so the
+/// Coulomb bound cannot cap the growing oscillation. (At μ = 0.5 the cap does
+/// cap it: the sphere chatters with a bounded spurious spin and no energy
+/// runaway — one more reason the engine refuses such a dt unless forced.)
 TEST(TimeStep, BlowUpDetectedWhenForced) {
   for (double e : kRestitutions) {
     Scene sc = floor_scene(e);
-    sc.integration.dt = kForced * engine_limit(sc.law);
+    sc.law.friction = kStickyMu;
+    // 1.5 x the floor contact's own limit (the engine's limit is the pair's,
+    // only 1.06 x below the floor's at e = 0.1, where a marginal instability
+    // grows too slowly to see in a short test).
+    sc.integration.dt = kForced * wall_contact_limit(sc.law);
     sc.integration.force_dt = true;
     GrainSpec g;
     g.position = {0, 0, kRadius - sphere_mass() * kG / kStiffness};  // at equilibrium
+    g.velocity = {kSlideSpeed, 0, 0};
     Engine en(sc, {g});
     try {
       en.step(kBlowUpSteps);
@@ -254,6 +262,29 @@ TEST(TimeStep, BlowUpDetectedWhenForced) {
       EXPECT_NE(std::string(err.what()).find("blow-up at step"), std::string::npos) << err.what();
       std::printf("[measure] forced 1.5x limit e=%.1f: caught at step %lld: %s\n", e,
                   static_cast<long long>(en.step_count()), err.what());
+    }
+  }
+}
+
+/// The normal mode alone (no tangential motion) forced past its own boundary
+/// (1.5 x critical_step of the normal mode), started from twice the
+/// equilibrium overlap so the unstable mode has a finite amplitude, runs away.
+TEST(TimeStep, NormalModeBlowUpDetectedWhenForced) {
+  for (double e : kRestitutions) {
+    Scene sc = floor_scene(e);
+    const double omega = std::sqrt(kStiffness / sphere_mass());
+    sc.integration.dt = kForced * jamlab::core::critical_step(omega, jamlab::core::damping_ratio(e));
+    sc.integration.force_dt = true;
+    GrainSpec g;
+    g.position = {0, 0, kRadius - 2.0 * sphere_mass() * kG / kStiffness};
+    Engine en(sc, {g});
+    try {
+      en.step(kBlowUpSteps);
+      ADD_FAILURE() << "no blow-up detected at e = " << e << " after " << kBlowUpSteps << " steps";
+    } catch (const Error& err) {
+      EXPECT_EQ(err.kind(), ErrorKind::BlowUp);
+      std::printf("[measure] forced 1.5x normal boundary e=%.1f: caught at step %lld\n", e,
+                  static_cast<long long>(en.step_count()));
     }
   }
 }
