@@ -1,0 +1,17 @@
+# tests/bench/: performance drivers. Built with the normal build (so they keep
+# compiling) but deliberately NOT registered with CTest: they are measurements,
+# not pass/fail tests. See docs/benchmarks.md and lammps_side_by_side.sh.
+
+# jamlab half of the LAMMPS side-by-side benchmark.
+add_executable(jamlab_bench_scene bench_scene.cpp)
+target_link_libraries(jamlab_bench_scene PRIVATE jamlab_analysis)
+
+# Google Benchmark micro-benchmark of Engine::step (1000 grains, 1 and 2 threads).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(jamlab_bench_kernel bench_kernel.cpp)
+  target_link_libraries(jamlab_bench_kernel PRIVATE jamlab_experiments benchmark::benchmark)
+else()
+  message(STATUS "Google Benchmark not found: jamlab_bench_kernel is not built "
+                 "(install libbenchmark-dev)")
+endif()
