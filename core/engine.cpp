@@ -193,7 +193,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
     if (pb.y) { const double L = pb.y_hi - pb.y_lo; while (p.y < pb.y_lo) { p.y += L; --state_.image_y[k]; } while (p.y >= pb.y_hi) { p.y -= L; ++state_.image_y[k]; } }
   }
   kernel_->update_neighbours(state_, true);
-  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
 }
 
@@ -230,7 +230,7 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(scene) {
   // Saved forces are the integrator's; evaluate contact outputs for diagnostics
   // without touching springs, then put the saved forces back.
   std::vector<Vec3> f = state_.force, t = state_.torque;
-  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  kernel_->compute(state_, current_velocities(), dt_, false);
   state_.force = std::move(f);
   state_.torque = std::move(t);
   reset_energy_baseline();
@@ -296,12 +296,18 @@ Vec3 Engine::effective_gravity(double rho) const {
   return f * scene_.gravity;
 }
 
+VelocityPredictor Engine::current_velocities() const {
+  VelocityPredictor p;
+  p.vel = state_.velocity.data();
+  p.omg = state_.angular_velocity.data();
+  p.predict = false;
+  return p;
+}
+
 void Engine::refresh_derived() {
   const std::size_t n = state_.size();
   inv_mass_.resize(n);
   inv_inertia_.resize(n);
-  v_eval_.resize(n);
-  w_eval_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     inv_mass_[k] = 1.0 / state_.mass[k];
     inv_inertia_[k] = 1.0 / state_.inertia[k];
@@ -324,12 +330,13 @@ void Engine::step(std::int64_t nsteps) {
   Vec3* const omg = s.angular_velocity.data();
   const Vec3* const frc = s.force.data();
   const Vec3* const trq = s.torque.data();
-  Vec3* const v_eval = v_eval_.data();
-  Vec3* const w_eval = w_eval_.data();
   const double* const im = inv_mass_.data();
   const double* const ii = inv_inertia_.data();
   const std::int64_t check = scene_.integration.blowup_check_interval;
   const bool par = n >= scene_.parallel_min_grains;
+  // The dashpots see v(t + dt/2) + (dt/2) a(t), computed in the force kernel
+  // from the forces of the last evaluation.
+  VelocityPredictor predictor{vel, omg, frc, trq, im, ii, h, true};
 
   // Half kick, drift, wrap for grain k; returns its squared displacement
   // since the last list build (0 when the list is to be rebuilt anyway).
@@ -338,8 +345,6 @@ void Engine::step(std::int64_t nsteps) {
     const Vec3 al = trq[k] * ii[k];
     vel[k] += h * a;              // v(t + dt/2)
     omg[k] += h * al;             // ω(t + dt/2)
-    v_eval[k] = vel[k] + h * a;   // predicted v(t + dt) for the dashpots
-    w_eval[k] = omg[k] + h * al;  // predicted ω(t + dt)
     Vec3& p = pos[k];
     p += dt * vel[k];
     if (pb.x) {
@@ -367,7 +372,7 @@ void Engine::step(std::int64_t nsteps) {
   }
   for (std::int64_t it = 0; it < nsteps; ++it) {
     kern.update_neighbours(s, false, disp2);
-    kern.compute(s, v_eval_, w_eval_, dt, true);
+    kern.compute(s, predictor, dt, true);
     ++step_;
     time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
     if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
@@ -471,7 +476,7 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   kernel_->append_grain(n);
   refresh_derived();
   kernel_->update_neighbours(state_, true);
-  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
   return next_id_++;
 }
@@ -486,7 +491,7 @@ void Engine::remove_grain(GrainId id) {
   refresh_derived();
   kernel_->update_neighbours(state_, true);
   // F(t) without the removed grain, at the same instant (no spring increment).
-  kernel_->compute(state_, state_.velocity, state_.angular_velocity, dt_, false);
+  kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
 }
 

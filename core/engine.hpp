@@ -87,6 +87,7 @@ struct ContactRecord {
 };
 
 class ForceKernel;
+struct VelocityPredictor;
 
 /// The runtime engine. Not copyable; one per scene.
 class Engine {
@@ -147,6 +148,7 @@ class Engine {
   void check_blowup();
   void refresh_derived();
   void reset_energy_baseline();
+  VelocityPredictor current_velocities() const;
 
   Scene scene_;
   GrainState state_;
@@ -157,7 +159,6 @@ class Engine {
   GrainId next_id_ = 0;
   // Derived per-grain constants and scratch, not part of the checkpoint.
   std::vector<double> inv_mass_, inv_inertia_;
-  std::vector<Vec3> v_eval_, w_eval_;
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;

@@ -238,9 +238,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-[[gnu::always_inline]] inline ForceKernel::PairResult ForceKernel::evaluate_pair(const GrainState& s, const Vec3* v_eval,
-                                                   const Vec3* w_eval, double dt, bool update,
-                                                   std::size_t p) {
+[[gnu::always_inline]] inline ForceKernel::PairResult ForceKernel::evaluate_pair(const GrainState& s,
+                                                                                const VelocityPredictor& pred,
+                                                                                double dt, bool update,
+                                                                                std::size_t p) {
   PairResult r;
   const std::uint32_t a = pairs.i[p], b = pairs.j[p];
   const Vec3 d = min_image(s.position[b] - s.position[a]);
@@ -264,7 +265,7 @@ constexpr double kPi = 3.14159265358979323846;
   const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;
   const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
                         cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
-  const Vec3 vrel = (v_eval[b] - v_eval[a]) - cross(lb * w_eval[b] + la * w_eval[a], nrm);
+  const Vec3 vrel = (pred.v(b) - pred.v(a)) - cross(lb * pred.w(b) + la * pred.w(a), nrm);
   const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, pairs.damping[p], dt,
                                            pairs.spring[p], update);
   const Vec3 nxt = cross(nrm, cf.tangential);
@@ -278,8 +279,9 @@ constexpr double kPi = 3.14159265358979323846;
   return r;
 }
 
-[[gnu::always_inline]] inline void ForceKernel::body_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval,
-                              std::size_t k, Vec3& f, Vec3& tq) const {
+[[gnu::always_inline]] inline void ForceKernel::body_forces(const GrainState& s, const Vec3& v_eval,
+                                                            const Vec3& w_eval, std::size_t k, Vec3& f,
+                                                            Vec3& tq) const {
   const double m = s.mass[k];
   const double rho_f = scene_.fluid.density;
   const double eta = scene_.fluid.viscosity;
@@ -287,13 +289,14 @@ constexpr double kPi = 3.14159265358979323846;
   tq = Vec3{};
   if (eta > 0.0) {
     const double r = s.radius[k];
-    f -= (6.0 * kPi * eta * r) * v_eval[k];
-    tq -= (8.0 * kPi * eta * r * r * r) * w_eval[k];
+    f -= (6.0 * kPi * eta * r) * v_eval;
+    tq -= (8.0 * kPi * eta * r * r * r) * w_eval;
   }
 }
 
-[[gnu::always_inline]] inline double ForceKernel::wall_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval,
-                                double dt, bool update, std::size_t k, Vec3& f, Vec3& tq) {
+[[gnu::always_inline]] inline double ForceKernel::wall_forces(const GrainState& s, const Vec3& v_eval,
+                                                              const Vec3& w_eval, double dt, bool update,
+                                                              std::size_t k, Vec3& f, Vec3& tq) {
   const std::size_t n = s.size();
   const std::size_t nw = scene_.walls.size();
   const double r = s.radius[k];
@@ -331,7 +334,7 @@ constexpr double kPi = 3.14159265358979323846;
     const double lever = r - 0.5 * delta;
     // Wall at rest: velocity of the wall relative to the grain's contact point.
     const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
-    const Vec3 vrel = -(v_eval[k] + lever * cross(w_eval[k], nrm));
+    const Vec3 vrel = -(v_eval + lever * cross(w_eval, nrm));
     const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt,
                                              walls.spring[slot], update);
     f += cf.force;
@@ -344,12 +347,9 @@ constexpr double kPi = 3.14159265358979323846;
   return worst;
 }
 
-void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval_vec,
-                          const std::vector<Vec3>& w_eval_vec, double dt, bool update) {
+void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred, double dt, bool update) {
   const std::size_t n = s.size();
   const std::size_t np = pairs.size();
-  const Vec3* const v_eval = v_eval_vec.data();
-  const Vec3* const w_eval = w_eval_vec.data();
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
   double worst = 0.0;
@@ -363,15 +363,17 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval_vec,
   const bool par = n >= scene_.parallel_min_grains;
 #pragma omp parallel for schedule(static) reduction(max : worst) if (par)
   for (std::size_t p = 0; p < np; ++p) {
-    const PairResult r = evaluate_pair(s, v_eval, w_eval, dt, update, p);
+    const PairResult r = evaluate_pair(s, pred, dt, update, p);
     if (!r.touching) continue;
     worst = std::max(worst, r.overlap);
     pairs.moment[p] = r.moment;
   }
 #pragma omp parallel for schedule(static) reduction(max : worst) if (par)
   for (std::size_t k = 0; k < n; ++k) {
+    // Predicted velocities of grain k, read before force[k] is overwritten below.
+    const Vec3 vk = pred.v(k), wk = pred.w(k);
     Vec3 f, tq;
-    body_forces(s, v_eval, w_eval, k, f, tq);
+    body_forces(s, vk, wk, k, f, tq);
     for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
       const std::uint32_t code = pairs.grain_entry[e];
       const std::uint32_t p = code >> 1;
@@ -385,7 +387,7 @@ void ForceKernel::compute(GrainState& s, const std::vector<Vec3>& v_eval_vec,
       }
       tq += lever * pairs.moment[p];
     }
-    worst = std::max(worst, wall_forces(s, v_eval, w_eval, dt, update, k, f, tq));
+    worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq));
     force[k] = f;
     torque[k] = tq;
   }

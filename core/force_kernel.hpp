@@ -41,6 +41,26 @@ struct WallContacts {
   std::vector<std::uint8_t> flags;   ///< ContactFlag bits
 };
 
+/// Velocities the dashpots and drag see. In a step they are predicted to the
+/// evaluation time, v + (dt/2) F/m from the half-step velocity and the last
+/// forces (still in GrainState::force while the pair pass runs); in a pure
+/// evaluation (no time passes) they are the state's velocities. Computed on
+/// the fly instead of stored: the hot loop is memory bound.
+struct VelocityPredictor {
+  const Vec3* vel = nullptr;   ///< half-step (or current) velocities
+  const Vec3* omg = nullptr;   ///< half-step (or current) angular velocities
+  const Vec3* frc = nullptr;   ///< last forces
+  const Vec3* trq = nullptr;   ///< last torques
+  const double* im = nullptr;  ///< 1 / m
+  const double* ii = nullptr;  ///< 1 / I
+  double h = 0.0;              ///< dt / 2
+  bool predict = false;        ///< false: use vel / omg as they are
+  /// Velocity of grain k at the evaluation time.
+  Vec3 v(std::size_t k) const { return predict ? vel[k] + h * (frc[k] * im[k]) : vel[k]; }
+  /// Angular velocity of grain k at the evaluation time.
+  Vec3 w(std::size_t k) const { return predict ? omg[k] + h * (trq[k] * ii[k]) : omg[k]; }
+};
+
 /// Evaluates all forces of a scene on a GrainState.
 class ForceKernel {
  public:
@@ -61,12 +81,11 @@ class ForceKernel {
   }
   /// True when the list is valid for n grains (no forced rebuild pending).
   bool list_valid(std::size_t n) const { return pairs.reference.size() == n; }
-  /// Compute F and τ on every grain into s.force / s.torque.
-  /// v_eval/w_eval: velocities at the evaluation time; s.velocity / s.angular_velocity
-  /// hold the half-step velocities used for spring increments. When `update` is
+  /// Compute F and τ on every grain into s.force / s.torque. `pred` gives the
+  /// velocities at the evaluation time; s.velocity / s.angular_velocity hold
+  /// the half-step velocities used for spring increments. When `update` is
   /// false, springs are left untouched (a pure evaluation, no time passes).
-  void compute(GrainState& s, const std::vector<Vec3>& v_eval, const std::vector<Vec3>& w_eval,
-               double dt, bool update);
+  void compute(GrainState& s, const VelocityPredictor& pred, double dt, bool update);
 
   /// Drop grain slot r from all contact data (indices above r shift down by one).
   void erase_grain(std::size_t r, std::size_t n_before);
@@ -91,12 +110,12 @@ class ForceKernel {
     double overlap = 0;
   };
   void build(const GrainState& s);
-  PairResult evaluate_pair(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval, double dt,
-                           bool update, std::size_t p);
-  void body_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval, std::size_t k,
-                   Vec3& f, Vec3& tq) const;
-  double wall_forces(const GrainState& s, const Vec3* v_eval, const Vec3* w_eval, double dt,
-                     bool update, std::size_t k, Vec3& f, Vec3& tq);
+  PairResult evaluate_pair(const GrainState& s, const VelocityPredictor& pred, double dt, bool update,
+                           std::size_t p);
+  void body_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, std::size_t k, Vec3& f,
+                   Vec3& tq) const;
+  double wall_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, double dt, bool update,
+                     std::size_t k, Vec3& f, Vec3& tq);
   Vec3 min_image(Vec3 d) const {
     // Branches instead of round(): exact, and grains are wrapped every step so
     // |d| < L always holds.
