@@ -1,0 +1,32 @@
+# tests/experiments: integration tests of the jamlab command line (issue 4):
+# resume after SIGKILL/SIGINT/SIGTERM, branch, replay (and a deliberately
+# altered state), thread-count independence, config errors and a config fuzzer.
+#
+# The tests run the real `jamlab` binary in child processes, so they depend on
+# it and get its path at compile time. Tests are registered with the prefix
+# "experiments." so `ctest -R experiments` selects exactly this folder.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json 3.2 REQUIRED)
+
+add_library(jamlab_cli_harness STATIC cli_harness.cpp)
+target_link_libraries(jamlab_cli_harness PUBLIC jamlab_experiments nlohmann_json::nlohmann_json)
+target_compile_definitions(jamlab_cli_harness PRIVATE JAMLAB_BIN="$<TARGET_FILE:jamlab>")
+add_dependencies(jamlab_cli_harness jamlab)
+
+add_executable(experiments_cli_tests
+  resume_test.cpp
+  branch_test.cpp
+  replay_test.cpp
+  threads_test.cpp
+  config_errors_test.cpp
+  fuzz_test.cpp
+)
+target_link_libraries(experiments_cli_tests PRIVATE GTest::gtest GTest::gtest_main jamlab_cli_harness
+                      ${HDF5_C_LIBRARIES})
+target_include_directories(experiments_cli_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
+add_dependencies(experiments_cli_tests jamlab)
+# One OpenMP thread per process (as jamlab_add_gtest does; the children
+# inherit it, and --threads overrides it where a test asks for more). Each
+# test runs in well under a minute on a 2-core machine; 120 s is the guard.
+gtest_discover_tests(experiments_cli_tests TEST_PREFIX "experiments." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")

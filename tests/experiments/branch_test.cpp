@@ -1,0 +1,174 @@
+// Branch: a branch from step K with the parent's seed and parameters
+// reproduces the parent's steps K+1.. exactly; another seed draws other
+// removals; lineage is recorded (issue 4, "Tests").
+#include <gtest/gtest.h>
+
+#include "cli_harness.hpp"
+#include "experiments/config.hpp"
+#include "ledger/ledger.hpp"
+
+namespace {
+
+using namespace jamlab;
+using namespace jamlab::experiments::test;
+
+constexpr std::int64_t kRemovals = 5;
+constexpr std::int64_t kFrom = 2;  // branch point K
+
+TEST(Branch, SameSeedReproducesTheParentAndAnotherSeedDiffersAndLineageIsRecorded) {
+  TempDir tmp("branch");
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, tiny_config(70, kRemovals).dump(2));
+  const auto parent_dir = tmp / "parent.ledger";
+  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path());
+  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const auto parent = read_table(parent_dir);
+  ASSERT_EQ(parent.size(), static_cast<std::size_t>(kRemovals + 1));
+  const std::string parent_id = ledger::Ledger::open(parent_dir).provenance().ledger_id;
+
+  // Same seed, no overrides: the branch runs the parent's remaining removals.
+  const auto same_dir = tmp / "same.ledger";
+  const ChildResult b = run_jamlab(
+      {"branch", parent_dir.string(), "--step", std::to_string(kFrom), "--out", same_dir.string(), "-q"}, tmp.path());
+  ASSERT_TRUE(b.exited && b.code == 0) << b.describe();
+  const auto same = read_table(same_dir);
+  ASSERT_EQ(same.size(), parent.size() - kFrom) << "the branch should run removals " << kFrom + 1 << ".."
+                                                 << kRemovals;
+  // Branch step j is parent step K + j in everything the physics decides.
+  // (Step hashes differ by design: the branch's chain starts from its own
+  // step 0, whose parent hash is the parent's step K hash.)
+  // Step 0 of a branch is a copy of the parent's state K (its record is the
+  // branch's own): compare the state there, and every reproducible field from
+  // step 1 on (table_difference ignores the step numbers themselves).
+  EXPECT_EQ(same[0].state_hash, parent[kFrom].state_hash);
+  EXPECT_EQ(same[0].grains, parent[kFrom].grains);
+  EXPECT_EQ(table_difference(std::vector<StepRow>(parent.begin() + kFrom + 1, parent.end()),
+                             std::vector<StepRow>(same.begin() + 1, same.end()), false),
+            "");
+  EXPECT_EQ(same[0].parent_hash, parent[kFrom].step_hash)
+      << "branch step 0 must record the parent's step " << kFrom << " hash";
+  for (std::size_t j = 1; j < same.size(); ++j) {
+    EXPECT_EQ(same[j].parent_hash, same[j - 1].step_hash) << "hash chain broken at branch step " << j;
+    EXPECT_NE(same[j].step_hash, parent[kFrom + j].step_hash) << "branch step " << j;
+  }
+  const ChildResult v = run_jamlab({"verify", same_dir.string()}, tmp.path(), 60);
+  EXPECT_TRUE(v.exited && v.code == 0) << v.describe();
+
+  // Lineage, human-readable: inspect names the parent ledger's id.
+  const ChildResult ins = run_jamlab({"inspect", same_dir.string()}, tmp.path(), 60);
+  ASSERT_TRUE(ins.exited && ins.code == 0) << ins.describe();
+  EXPECT_NE(ins.out.find(parent_id), std::string::npos) << ins.out;
+  // ... and machine-readable: two entries, this ledger then its parent.
+  const ChildResult js = run_jamlab({"inspect", same_dir.string(), "--json"}, tmp.path(), 60);
+  ASSERT_TRUE(js.exited && js.code == 0) << js.describe();
+  const auto j = nlohmann::json::parse(js.out);
+  ASSERT_EQ(j.at("lineage").size(), 2u) << js.out;
+  EXPECT_EQ(j["lineage"][0]["ledger_id"], ledger::Ledger::open(same_dir).provenance().ledger_id);
+  EXPECT_EQ(j["lineage"][1]["ledger_id"], parent_id);
+  EXPECT_EQ(j["lineage"][1]["branched_at"], kFrom);
+  EXPECT_EQ(j["lineage"][1]["found"], true);
+  ASSERT_EQ(j.at("steps").size(), same.size());
+  for (std::size_t k = 0; k < same.size(); ++k) {
+    EXPECT_EQ(j["steps"][k]["state_hash"], same[k].state_hash.hex());
+    EXPECT_EQ(j["steps"][k]["step_hash"], same[k].step_hash.hex());
+  }
+
+  // Another seed: another removal sequence (70 grains, 3 draws: the chance
+  // that all three coincide is ~3e-6, and the seeds are fixed).
+  const auto other_dir = tmp / "other.ledger";
+  const ChildResult o = run_jamlab({"branch", parent_dir.string(), "--step", std::to_string(kFrom), "--out",
+                                    other_dir.string(), "--seed", "99", "-q"},
+                                   tmp.path());
+  ASSERT_TRUE(o.exited && o.code == 0) << o.describe();
+  const auto other = read_table(other_dir);
+  ASSERT_EQ(other.size(), same.size());
+  EXPECT_EQ(other[0].state_hash, parent[kFrom].state_hash);
+  bool differs = false;
+  for (std::size_t k = 1; k < other.size(); ++k) differs |= other[k].removed_id != same[k].removed_id;
+  EXPECT_TRUE(differs) << "--seed 99 removed the same grains as the parent's seed";
+  EXPECT_EQ(experiments::parse_config(ledger::Ledger::open(other_dir).config()).seed, 99u);
+}
+
+TEST(Branch, OverridesAndNoRunAndBadArgumentsLeaveNoHalfCreatedBranch) {
+  TempDir tmp("branch-set");
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, tiny_config(60, 2).dump(2));
+  const auto parent_dir = tmp / "parent.ledger";
+  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path());
+  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const auto parent = read_table(parent_dir);
+
+  // --set and --no-run: a one-step branch holding parent step 1 and the new μ.
+  const auto set_dir = tmp / "set.ledger";
+  const ChildResult s = run_jamlab({"branch", parent_dir.string(), "--step", "1", "--out", set_dir.string(), "--set",
+                                    "campaign.friction=0.3", "--no-run", "-q"},
+                                   tmp.path(), 60);
+  ASSERT_TRUE(s.exited && s.code == 0) << s.describe();
+  const auto led = ledger::Ledger::open(set_dir);
+  EXPECT_EQ(led.steps(), 1);
+  EXPECT_EQ(led.summary(0).state_hash, parent[1].state_hash);
+  const auto c = experiments::parse_config(led.config());
+  EXPECT_EQ(c.campaign.medium.friction, 0.3);
+  EXPECT_EQ(c.campaign.removals, 1) << "the branch continues to the parent's count";
+  EXPECT_EQ(c.campaign.rng_step_offset, 1);
+
+  // Bad input: exit 2, one line, and no branch folder left behind.
+  struct Bad {
+    std::vector<std::string> extra;
+    std::string mentions;
+  };
+  const std::vector<Bad> bad = {
+      {{"--step", "9"}, "step 9"},
+      {{"--step", "-1"}, "step -1"},
+      {{"--step", "1", "--set", "campaign.fricton=0.3"}, "did you mean \"campaign.friction\""},
+      {{"--step", "1", "--set", "campaign.friction=-1"}, "campaign.friction"},
+      {{"--step", "1", "--set", "grains=3"}, "grains"},
+      {{"--step", "1", "--set", "=3"}, "key=value"},
+  };
+  int n = 0;
+  for (const auto& b : bad) {
+    const auto out = tmp / ("bad-" + std::to_string(n++) + ".ledger");
+    std::vector<std::string> args = {"branch", parent_dir.string(), "--out", out.string(), "-q"};
+    args.insert(args.end(), b.extra.begin(), b.extra.end());
+    const ChildResult r = run_jamlab(args, tmp.path(), 60);
+    EXPECT_TRUE(r.exited && r.code == 2) << b.mentions << ": " << r.describe();
+    EXPECT_EQ(line_count(r.err), 1u) << r.describe();
+    EXPECT_NE(r.err.find(b.mentions), std::string::npos) << r.describe();
+    EXPECT_FALSE(fs::exists(out)) << "a failed branch left " << out;
+  }
+  // An existing target is refused, and left alone.
+  const ChildResult again = run_jamlab(
+      {"branch", parent_dir.string(), "--step", "1", "--out", set_dir.string(), "--no-run", "-q"}, tmp.path(), 60);
+  EXPECT_TRUE(again.exited && again.code == 2) << again.describe();
+  EXPECT_EQ(ledger::Ledger::open(set_dir).summary(0).state_hash, parent[1].state_hash);
+}
+
+// KNOWN BUG (experiments/config.cpp, apply_override, line ~403): the value of
+// --set is parsed with nlohmann::json::parse, and only json::parse_error is
+// caught; a number beyond the double range ("1e400") throws json::out_of_range
+// (406), which escapes to main()'s std::exception handler: exit 1 ("run
+// failed") and a message that names no key, instead of exit 2. Same root cause
+// as ConfigErrors/KnownBugNumberOverflowIsBadInput. Fix: catch json::exception
+// in apply_override (and in parse_config) and rethrow as ConfigError naming
+// the key.
+TEST(Branch, KnownBugSetNumberOverflowIsBadInput) {
+  TempDir tmp("branch-overflow");
+  nlohmann::json c = tiny_config(20, 0);
+  c["container"]["radius"] = 0.02;
+  c["preparation"]["max_time"] = 0.01;
+  const auto cfg = tmp / "quick.json";
+  write_text(cfg, c.dump(2));
+  const auto parent_dir = tmp / "parent.ledger";
+  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path(), 60);
+  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const auto out = tmp / "b.ledger";
+  const ChildResult r = run_jamlab({"branch", parent_dir.string(), "--step", "0", "--out", out.string(), "--set",
+                                    "campaign.friction=1e400", "--no-run", "-q"},
+                                   tmp.path(), 60);
+  EXPECT_TRUE(r.exited && r.code == 2) << r.describe();
+  EXPECT_EQ(line_count(r.err), 1u) << r.describe();
+  EXPECT_NE(r.err.find("campaign.friction"), std::string::npos) << r.describe();
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace

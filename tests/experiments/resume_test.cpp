@@ -1,0 +1,198 @@
+// Resume: a campaign killed at random instants (SIGKILL, several trials) or
+// stopped by SIGINT/SIGTERM, then resumed, ends with exactly the step table
+// of an uninterrupted run of the same config (issue 4, "Tests").
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+
+#include "cli_harness.hpp"
+#include "ledger/ledger.hpp"
+
+namespace {
+
+using namespace jamlab::experiments::test;
+
+/// The campaign of these tests: the tiny one with longer relaxations, so the
+/// removals (not the preparation) take most of the wall time and random kills
+/// land mid-campaign as often as during the preparation.
+std::string resume_config() {
+  nlohmann::json c = tiny_config(70, 5);
+  c["preparation"]["max_time"] = 0.6;
+  c["campaign"]["max_relax_time"] = 0.2;
+  return c.dump(2);
+}
+
+/// The reference: one uninterrupted run of `config` into `dir`, with its wall
+/// time and the part of it the preparation took (step 0's recorded wall time).
+struct Reference {
+  std::vector<StepRow> table;
+  double seconds = 0;
+  double preparation = 0;
+};
+
+Reference run_reference(const fs::path& config, const fs::path& dir, const fs::path& logs) {
+  const ChildResult r = run_jamlab({"run", config.string(), "--ledger", dir.string(), "-q"}, logs);
+  EXPECT_TRUE(r.exited && r.code == 0) << r.describe();
+  Reference ref{read_table(dir), r.seconds, 0};
+  if (!ref.table.empty()) ref.preparation = jamlab::ledger::Ledger::open(dir).summary(0).wall_time;
+  std::cout << "reference: " << ref.seconds << " s, of which preparation " << ref.preparation << " s\n";
+  return ref;
+}
+
+/// After a kill the ledger must be absent (killed before step 0 committed) or
+/// hold a committed prefix of the reference: the last commit, nothing half-written.
+void expect_committed_prefix(const fs::path& dir, const std::vector<StepRow>& ref, const std::string& when) {
+  if (!fs::exists(dir)) return;
+  const auto steps = committed_steps(dir);
+  ASSERT_GE(steps, 1) << when << ": " << dir << " exists but is not a readable ledger";
+  EXPECT_EQ(prefix_difference(ref, read_table(dir)), "") << when;
+}
+
+TEST(Resume, SigkillAtRandomInstantsThenResumeMatchesTheUninterruptedRun) {
+  TempDir tmp("resume-kill");
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, resume_config());
+  const Reference ref = run_reference(cfg, tmp / "reference.ledger", tmp.path());
+  ASSERT_EQ(ref.table.size(), 6u);
+
+  // Trials (JAMLAB_RESUME_TRIALS overrides; at least 4 in CI). Trial 0 kills
+  // the run at a random instant of the preparation (before step 0 commits);
+  // trial t >= 1 at a random instant of the t-th slice of the campaign.
+  int trials = 4;
+  if (const char* s = std::getenv("JAMLAB_RESUME_TRIALS")) trials = std::max(1, std::atoi(s));
+  XorShift rng(0xC0FFEE'0004ull);
+  int before_step0 = 0, mid_campaign = 0;
+  for (int t = 0; t < trials; ++t) {
+    const fs::path dir = tmp / ("trial-" + std::to_string(t) + ".ledger");
+    const double campaign = std::max(0.0, ref.seconds - ref.preparation);
+    const double delay = t == 0 ? ref.preparation * rng.unit()
+                                : ref.preparation + campaign * (t - 1 + rng.unit()) / (trials - 1);
+    {
+      Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+      if (c.sleep_while_running(delay)) c.send(SIGKILL);
+      const ChildResult r = c.wait(60);
+      std::cout << "trial " << t << ": run killed after " << delay << " s; ledger at "
+                << committed_steps(dir) << " steps\n";
+      ASSERT_FALSE(r.timed_out) << r.describe();
+      if (!r.signaled) {
+        ASSERT_EQ(r.code, 0) << r.describe();  // it finished before the kill
+      }
+    }
+    ASSERT_NO_FATAL_FAILURE(expect_committed_prefix(dir, ref.table, "after SIGKILL of run"));
+    if (!fs::exists(dir)) ++before_step0;
+    else if (committed_steps(dir) < 6) ++mid_campaign;
+
+    // Continue: `resume`, or `run` again when the kill came before step 0.
+    // Odd trials kill the first continuation too, at another random instant.
+    for (int attempt = 0;; ++attempt) {
+      ASSERT_LT(attempt, 6) << "trial " << t << " did not complete";
+      std::vector<std::string> args;
+      if (!fs::exists(dir)) {
+        // No ledger: resume must refuse with exit 2 and one line naming it.
+        const ChildResult rr = run_jamlab({"resume", dir.string()}, tmp.path(), 60);
+        EXPECT_TRUE(rr.exited && rr.code == 2) << rr.describe();
+        EXPECT_EQ(line_count(rr.err), 1u) << rr.describe();
+        EXPECT_NE(rr.err.find(dir.string()), std::string::npos) << rr.describe();
+        args = {"run", cfg.string(), "--ledger", dir.string(), "-q"};
+      } else {
+        args = {"resume", dir.string(), "-q"};
+      }
+      Child c(args, tmp.path());
+      if (t % 2 == 1 && attempt == 0) {
+        if (c.sleep_while_running(campaign * rng.unit())) c.send(SIGKILL);  // anywhere in what is left
+        const ChildResult r = c.wait(60);
+        ASSERT_FALSE(r.timed_out) << r.describe();
+        std::cout << "trial " << t << ": " << args[0]
+                  << (r.signaled ? " killed too" : " finished before its kill") << "; ledger at "
+                  << committed_steps(dir) << " steps\n";
+        ASSERT_NO_FATAL_FAILURE(expect_committed_prefix(dir, ref.table, "after SIGKILL of " + args[0]));
+        if (r.signaled) continue;
+        ASSERT_EQ(r.code, 0) << r.describe();
+        break;
+      }
+      const ChildResult r = c.wait(120);
+      ASSERT_TRUE(r.exited && r.code == 0) << args[0] << ": " << r.describe();
+      break;
+    }
+    // Same table as the uninterrupted run: hashes (state and step chain),
+    // removed ids and z, relaxation steps, phi.
+    EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "trial " << t;
+    const ChildResult v = run_jamlab({"verify", dir.string()}, tmp.path(), 60);
+    EXPECT_TRUE(v.exited && v.code == 0) << v.describe();
+  }
+  std::cout << trials << " trials: " << before_step0 << " killed before step 0 committed, " << mid_campaign
+            << " mid-campaign\n";
+
+  // Resuming a complete ledger changes nothing and succeeds.
+  const ChildResult done = run_jamlab({"resume", (tmp / "reference.ledger").string(), "-q"}, tmp.path(), 60);
+  EXPECT_TRUE(done.exited && done.code == 0) << done.describe();
+  EXPECT_EQ(table_difference(ref.table, read_table(tmp / "reference.ledger")), "");
+}
+
+TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) {
+  TempDir tmp("resume-signal");
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, resume_config());
+  const Reference ref = run_reference(cfg, tmp / "reference.ledger", tmp.path());
+  ASSERT_EQ(ref.table.size(), 6u);
+
+  // SIGTERM once step 1 has committed: the run abandons the current step,
+  // exits 1 and leaves the ledger at its last commit.
+  {
+    const fs::path dir = tmp / "term.ledger";
+    Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+    while (c.running() && committed_steps(dir) < 2 && c.elapsed() < 60) c.sleep_while_running(0.005);
+    ASSERT_TRUE(c.running()) << "the run ended before step 1 was seen committed";
+    // While the run holds the ledger, a second writer is refused (exit 2).
+    const ChildResult locked = run_jamlab({"resume", dir.string(), "-q"}, tmp.path(), 60);
+    EXPECT_TRUE(locked.exited && locked.code == 2) << locked.describe();
+    EXPECT_EQ(line_count(locked.err), 1u) << locked.describe();
+    c.send(SIGTERM);
+    const ChildResult r = c.wait(60);
+    ASSERT_TRUE(r.exited && r.code == 1) << "SIGTERM: " << r.describe();
+    EXPECT_NE(r.out.find("jamlab resume"), std::string::npos) << r.describe();
+    const auto steps = committed_steps(dir);
+    EXPECT_GE(steps, 2);
+    EXPECT_LT(steps, 6);
+    ASSERT_NO_FATAL_FAILURE(expect_committed_prefix(dir, ref.table, "after SIGTERM"));
+    const ChildResult v = run_jamlab({"verify", dir.string()}, tmp.path(), 60);
+    EXPECT_TRUE(v.exited && v.code == 0) << v.describe();
+    const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
+    ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
+    EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "SIGTERM then resume";
+  }
+
+  // SIGINT during the preparation: exit 1 and no ledger at all (or, if the
+  // preparation beat the signal, a committed prefix).
+  {
+    const fs::path dir = tmp / "int.ledger";
+    Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+    // Half-way through the preparation; 0.25 s at least lets the child
+    // install its signal handlers first.
+    c.sleep_while_running(std::max(0.25, ref.preparation / 2));
+    const bool had_ledger = fs::exists(dir);
+    c.send(SIGINT);
+    const ChildResult r = c.wait(60);
+    ASSERT_TRUE(r.exited) << "SIGINT: " << r.describe();
+    if (!fs::exists(dir)) {
+      EXPECT_EQ(r.code, 1) << r.describe();
+      EXPECT_NE(r.err.find("no ledger was created"), std::string::npos) << r.describe();
+      EXPECT_EQ(line_count(r.err), 1u) << r.describe();
+      const ChildResult again = run_jamlab({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+      ASSERT_TRUE(again.exited && again.code == 0) << again.describe();
+    } else {
+      std::cout << "SIGINT came after the preparation (ledger " << (had_ledger ? "already there" : "appeared")
+                << ")\n";
+      ASSERT_TRUE(r.code == 1 || (r.code == 0 && committed_steps(dir) == 6)) << r.describe();
+      ASSERT_NO_FATAL_FAILURE(expect_committed_prefix(dir, ref.table, "after SIGINT"));
+      const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
+      ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
+    }
+    EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "SIGINT then resume";
+  }
+}
+
+}  // namespace
