@@ -88,9 +88,11 @@ Field integer(const std::string& name, Int& ref, const std::string& doc, std::in
     if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
       fail(path, "must be <= " + std::to_string(hi));
     const double d = v.get<double>();
-    if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+    // 2^63 as a double is one past int64 max: reject it before any conversion.
+    if (d < static_cast<double>(lo) || d > static_cast<double>(hi) || d >= 9.223372036854775808e18)
       fail(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + fmt(d));
-    ref = v.is_number_unsigned() ? static_cast<Int>(v.get<std::uint64_t>()) : static_cast<Int>(v.get<std::int64_t>());
+    if (v.is_number_float()) ref = static_cast<Int>(static_cast<std::int64_t>(d));
+    else ref = v.is_number_unsigned() ? static_cast<Int>(v.get<std::uint64_t>()) : static_cast<Int>(v.get<std::int64_t>());
   };
   f.write = [&ref] { return json(ref); };
   return f;
@@ -317,9 +319,11 @@ Config parse_config(const std::string& json_text) {
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error for bad syntax, out_of_range for numbers beyond a double.
     std::string what = e.what();
-    throw ConfigError("config: not valid JSON (" + what.substr(what.find(']') + 2) + ")");
+    const auto close = what.find("] ");
+    throw ConfigError("config: not valid JSON (" + (close == std::string::npos ? what : what.substr(close + 2)) + ")");
   }
   Config c;
   if (!j.is_object()) fail("(top level)", "expected an object");
@@ -389,7 +393,12 @@ std::string apply_override(const std::string& json_text, const std::string& assi
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw ConfigError("--set: expected key=value, got \"" + assignment + "\"");
   const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
-  json j = json::parse(json_text);
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const json::exception& e) {
+    throw ConfigError("--set " + key + ": the config is not valid JSON");
+  }
   json* node = &j;
   std::size_t start = 0;
   while (true) {
@@ -400,7 +409,9 @@ std::string apply_override(const std::string& json_text, const std::string& assi
       json v;
       try {
         v = json::parse(value);
-      } catch (const json::parse_error&) {
+      } catch (const json::out_of_range&) {
+        throw ConfigError("--set " + key + ": " + value + " is out of the range of a double");
+      } catch (const json::exception&) {
         v = value;  // a bare word is a string
       }
       (*node)[part] = v;

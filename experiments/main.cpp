@@ -85,6 +85,20 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
   if (threads > 0) c.threads = threads;
   if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
     throw Failure{kBadInput, "ledger " + dir + " already exists; use `jamlab resume " + dir + "` to continue it"};
+  // Refuse before the preparation, not after it: the folder must be creatable.
+  const fs::path parent_dir = fs::absolute(fs::path(dir)).parent_path();
+  if (!fs::is_directory(parent_dir))
+    throw Failure{kBadInput, "cannot create ledger " + dir + ": folder " + parent_dir.string() + " does not exist"};
+  // Build both scenes' engines' checks up front (time step, container) on a
+  // single grain, so bad physics is refused before the preparation runs.
+  {
+    core::GrainSpec probe;
+    probe.radius = c.grains.radius;
+    probe.density = c.grains.density;
+    probe.position = {0, 0, 10 * c.grains.radius};
+    core::Engine check_prep(scene_for(c, c.preparation.medium), {probe});
+    core::Engine check_campaign(scene_for(c, c.campaign.medium), {probe});
+  }
   ledger::Ledger led = [&] {
     if (c.from) {
       spdlog::info("starting from step {} of {}", c.from->step, c.from->ledger);
@@ -92,8 +106,6 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
       return ledger::branch(c.from->ledger, c.from->step, dir, ledger_config_json(c),
                             ledger::Provenance::current(c.threads), &key);
     }
-    // Validate the scene (time step, container) before spending time on it.
-    { core::Scene sc = scene_for(c, c.preparation.medium); (void)sc; }
     cli::Reporter rep(quiet);
     StepResult r0;
     auto engine = prepare(c, r0, &cli::stop_flag(), [&](const Progress& p) { rep(p); });
@@ -167,7 +179,7 @@ int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64
   const std::string diff = led.check_replay(k, engine->checkpoint());
   const std::string hash = ledger::state_hash(engine->checkpoint()).hex();
   if (!diff.empty()) {
-    std::printf("step %lld: MISMATCH, first difference: %s (recorded %s, replayed %s)\n", static_cast<long long>(k),
+    std::printf("step %lld: MISMATCH, %s (recorded %s, replayed %s)\n", static_cast<long long>(k),
                 diff.c_str(), rs.expected.state_hash.hex().c_str(), hash.c_str());
     return kRunFailed;
   }

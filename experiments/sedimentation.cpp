@@ -1,5 +1,6 @@
 #include "experiments/sedimentation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -18,15 +19,23 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
   const double reach = spec.container_radius - spec.radius - 0.5 * gap;  // centres stay inside
   // One layer of sites inside the container, in a fixed (row-major) order.
   std::vector<std::pair<double, double>> layer;
+  // A layer never needs more sites than there are grains: a container far
+  // wider than the grains need is filled from the middle (memory stays
+  // O(grains) however large the container).
+  const auto want = static_cast<std::size_t>(spec.grains);
   if (spec.periodic_box) {
     // Spacing stretched to divide the box exactly, so the lattice is periodic.
-    const int mx = static_cast<int>(std::floor(spec.box_x / a)), my = static_cast<int>(std::floor(spec.box_y / a));
-    for (int iy = 0; iy < my; ++iy)
-      for (int ix = 0; ix < mx; ++ix)
-        layer.emplace_back(-0.5 * spec.box_x + (ix + 0.5) * spec.box_x / mx,
-                           -0.5 * spec.box_y + (iy + 0.5) * spec.box_y / my);
+    const double fx = std::floor(spec.box_x / a), fy = std::floor(spec.box_y / a);
+    const std::int64_t mx = static_cast<std::int64_t>(std::min(fx, 1e9)), my = static_cast<std::int64_t>(std::min(fy, 1e9));
+    for (std::int64_t iy = 0; iy < my && layer.size() < want; ++iy)
+      for (std::int64_t ix = 0; ix < mx && layer.size() < want; ++ix)
+        layer.emplace_back(-0.5 * spec.box_x + (static_cast<double>(ix) + 0.5) * spec.box_x / static_cast<double>(mx),
+                           -0.5 * spec.box_y + (static_cast<double>(iy) + 0.5) * spec.box_y / static_cast<double>(my));
   } else {
-    const int m = static_cast<int>(std::floor(reach / a));
+    // Half-width of the square of candidate sites: the container's, capped
+    // at what `want` sites need (a disc of radius m a holds ~π m² sites).
+    const double cap = std::ceil(std::sqrt(static_cast<double>(want))) + 1.0;
+    const int m = static_cast<int>(std::min(std::floor(reach / a), cap));
     for (int iy = -m; iy <= m; ++iy)
       for (int ix = -m; ix <= m; ++ix) {
         const double x = ix * a, y = iy * a;

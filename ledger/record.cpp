@@ -13,6 +13,9 @@ Certificate Certificate::from(const core::StabilityCertificate& c, bool hit_limi
   out.unbalanced_force = c.unbalanced_force;
   out.unbalanced_torque = c.unbalanced_torque;
   out.sliding_fraction = c.sliding_fraction;
+  out.max_force_ratio = c.max_force_ratio;
+  out.free_grains = c.free_grains;
+  out.free_kinetic_ratio = c.free_kinetic_ratio;
   out.contacts = c.contacts;
   out.passed = c.passed;
   out.hit_step_limit = hit_limit;

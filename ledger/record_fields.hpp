@@ -40,6 +40,9 @@ void visit_record_fields(F&& f, Rec&... r) {
   f("unbalanced_force", r.certificate.unbalanced_force...);
   f("unbalanced_torque", r.certificate.unbalanced_torque...);
   f("sliding_fraction", r.certificate.sliding_fraction...);
+  f("max_force_ratio", r.certificate.max_force_ratio...);
+  f("free_grains", r.certificate.free_grains...);
+  f("free_kinetic_ratio", r.certificate.free_kinetic_ratio...);
   f("contacts", r.certificate.contacts...);
   f("certificate_passed", r.certificate.passed...);
   f("hit_step_limit", r.certificate.hit_step_limit...);

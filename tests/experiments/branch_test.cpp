@@ -143,15 +143,15 @@ TEST(Branch, OverridesAndNoRunAndBadArgumentsLeaveNoHalfCreatedBranch) {
   EXPECT_EQ(ledger::Ledger::open(set_dir).summary(0).state_hash, parent[1].state_hash);
 }
 
-// KNOWN BUG (experiments/config.cpp, apply_override, line ~403): the value of
+// Regression guard for a fixed bug (experiments/config.cpp, apply_override, line ~403): the value of
 // --set is parsed with nlohmann::json::parse, and only json::parse_error is
 // caught; a number beyond the double range ("1e400") throws json::out_of_range
 // (406), which escapes to main()'s std::exception handler: exit 1 ("run
 // failed") and a message that names no key, instead of exit 2. Same root cause
-// as ConfigErrors/KnownBugNumberOverflowIsBadInput. Fix: catch json::exception
+// as ConfigErrors/NumberOverflowIsBadInput. Fix: catch json::exception
 // in apply_override (and in parse_config) and rethrow as ConfigError naming
 // the key.
-TEST(Branch, KnownBugSetNumberOverflowIsBadInput) {
+TEST(Branch, SetNumberOverflowIsBadInput) {
   TempDir tmp("branch-overflow");
   nlohmann::json c = tiny_config(20, 0);
   c["container"]["radius"] = 0.02;

@@ -114,12 +114,12 @@ const std::vector<BadConfig> kBadConfigs = {
     {"TopLevelArray", {}, {"top level"}, "[1, 2, 3]"},
     {"MalformedJson", {}, {"not valid JSON"}, "{\"grains\": {\"count\": 20,"},
     {"EmptyFile", {}, {"not valid JSON"}, " "},
-    // KNOWN BUG (experiments/config.cpp, parse_config): a number beyond the
+    // Regression guard for a fixed bug (experiments/config.cpp, parse_config): a number beyond the
     // double range makes nlohmann::json::parse throw json::out_of_range (406),
     // not json::parse_error, so it escapes parse_config's catch and jamlab
     // reports it as a run failure (exit 1) instead of bad input (exit 2).
     // Expected to fail until parse_config catches json::exception.
-    {"KnownBugNumberOverflowIsBadInput", {}, {"1e400"}, "{\"grains\": {\"count\": 20, \"radius\": 1e400}}"},
+    {"NumberOverflowIsBadInput", {}, {"1e400"}, "{\"grains\": {\"count\": 20, \"radius\": 1e400}}"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Table, ConfigErrors, ::testing::ValuesIn(kBadConfigs),
@@ -195,7 +195,7 @@ TEST(BadInput, CommandLineErrorsAreExitTwo) {
   EXPECT_NE(d.out.find("\"bulk_margin_diameters\""), std::string::npos);
 }
 
-// KNOWN BUG (experiments/sedimentation.cpp, insertion_lattice, lines 29-33):
+// Regression guard for a fixed bug (experiments/sedimentation.cpp, insertion_lattice, lines 29-33):
 // the insertion lattice enumerates every site of one full layer of the
 // cylinder, (2m+1)^2 candidates with m = reach / (2R (1 + gap)), however few
 // grains are inserted. A valid config of 20 grains in a 1 km cylinder asks for
@@ -205,7 +205,7 @@ TEST(BadInput, CommandLineErrorsAreExitTwo) {
 // Fix: stop generating sites once `grains` are placed (fill the layer from
 // the centre outwards, e.g. by rings), or reject containers whose layer
 // would exceed a bound.
-TEST(Robustness, KnownBugWideContainerWithFewGrainsRunsInBoundedMemory) {
+TEST(Robustness, WideContainerWithFewGrainsRunsInBoundedMemory) {
   TempDir tmp("wide");
   json c = quick_config();
   c["container"]["radius"] = 1000.0;

@@ -63,7 +63,7 @@ Judged judge(const std::string& text) {
     (void)experiments::scene_for(c, c.campaign.medium);
     j.has_from = c.from.has_value();
     // The insertion lattice enumerates a whole layer of the container however
-    // few grains there are (Robustness.KnownBugWideContainer... documents
+    // few grains there are (Robustness.WideContainer... documents
     // it), so the set-up is only run for layers of under ~1e5 sites and at
     // most 3000 grains: the fuzzer stays fast and within memory.
     const double per_side = c.container.kind == "cylinder" ? 2 * c.container.radius / (2 * c.grains.radius)
@@ -332,7 +332,7 @@ void mutate_text(XorShift& rng, std::string& s) {
   }
 }
 
-// KNOWN BUG (experiments/config.cpp, parse_config): numbers beyond the double
+// Regression guard for a fixed bug (experiments/config.cpp, parse_config): numbers beyond the double
 // range ("1e400", "2e308") make nlohmann::json::parse throw json::out_of_range
 // (406), which parse_config does not catch (it catches json::parse_error
 // only); jamlab then exits 1 ("run failed") instead of 2. This test fails on
