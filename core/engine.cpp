@@ -174,7 +174,16 @@ void push_grain(GrainState& s, const GrainSpec& g, GrainId id) {
 }
 }  // namespace
 
-Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene_(scene) {
+namespace {
+/// Gravity with its zero components as +0.0 (a -0.0 would start force sums
+/// at -0.0, which the branch-free gather of force_kernel.cpp relies on not happening).
+Scene normalised(Scene sc) {
+  sc.gravity = sc.gravity + Vec3{0.0, 0.0, 0.0};
+  return sc;
+}
+}  // namespace
+
+Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene_(normalised(scene)) {
   validate_scene();
   state_.reserve(grains.size());
   for (std::size_t k = 0; k < grains.size(); ++k) {
@@ -197,7 +206,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
   reset_energy_baseline();
 }
 
-Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(scene) {
+Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(scene)) {
   validate_scene();
   state_ = cp.grains;
   step_ = cp.step;

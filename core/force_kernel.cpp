@@ -253,6 +253,8 @@ constexpr double kPi = 3.14159265358979323846;
     // (An open contact has no history even in a pure evaluation.)
     if (pairs.flags[p]) {
       pairs.spring[p] = Vec3{};
+      pairs.force[p] = Vec3{};
+      pairs.moment[p] = Vec3{};
       pairs.flags[p] = 0;
       pairs.overlap[p] = 0.0;
     }
@@ -374,17 +376,20 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred, double d
     const Vec3 vk = pred.v(k), wk = pred.w(k);
     Vec3 f, tq;
     body_forces(s, vk, wk, k, f, tq);
+    // Branch-free gather. An open pair's slots hold exact +0.0 (force,
+    // moment, overlap), and a running sum that starts from +0.0 (the body
+    // force; gravity's zero components are normalised to +0.0) is unchanged
+    // bit for bit by adding ±0.0, so open pairs drop out exactly and the
+    // result does not depend on which open pairs the Verlet list holds.
+    // (-1.0) * F is exact, and f + (-F) is f - F bit for bit.
+    const double rk = s.radius[k];
     for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
       const std::uint32_t code = pairs.grain_entry[e];
       const std::uint32_t p = code >> 1;
-      if (!(pairs.flags[p] & kTouching)) continue;
+      const double sign = 1.0 - 2.0 * static_cast<double>(code & 1u);
       // Lever arm R - δ/2, recomputed exactly as the pair kernel computes it.
-      const double lever = s.radius[k] - 0.5 * pairs.overlap[p];
-      if (code & 1u) {
-        f -= pairs.force[p];
-      } else {
-        f += pairs.force[p];
-      }
+      const double lever = rk - 0.5 * pairs.overlap[p];
+      f += sign * pairs.force[p];
       tq += lever * pairs.moment[p];
     }
     worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq));
