@@ -55,6 +55,15 @@ ledger::RngKey removal_key(const Config& c) {
 }
 }  // namespace
 
+Progress preparation_progress(const core::Engine& e, const core::StabilityCertificate& cert) {
+  Progress p;
+  p.phase = "preparation";
+  p.time = e.time();
+  p.kinetic_ratio = cert.kinetic_ratio;
+  p.unbalanced_force = cert.unbalanced_force;
+  return p;
+}
+
 std::string ledger_config_json(const Config& c_in) {
   Config c = c_in;
   c.threads = 0;
@@ -100,13 +109,7 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.dt()));
   sched.max_interval = c.preparation.check_interval;
   const RelaxOutcome out = relax(prep, thresholds(c), sched, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
-    if (!progress) return;
-    Progress p;
-    p.phase = "preparation";
-    p.time = e.time();
-    p.kinetic_ratio = cert.kinetic_ratio;
-    p.unbalanced_force = cert.unbalanced_force;
-    progress(p);
+    if (progress) progress(preparation_progress(e, cert));
   });
   result.interrupted = out.interrupted;
   // Step 0 continues in the campaign scene (the paper: μ = 1000, η = 0).

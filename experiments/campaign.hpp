@@ -27,6 +27,9 @@ struct Progress {
   double phi = -1;                 ///< last committed φ (-1: none yet)
 };
 
+/// The progress report of a settling engine with its latest certificate.
+Progress preparation_progress(const core::Engine& e, const core::StabilityCertificate& cert);
+
 /// Callback for progress reports (may be empty).
 using ProgressFn = std::function<void(const Progress&)>;
 

@@ -290,15 +290,7 @@ int run_sediment(const SedimentationSpec& spec, const core::Scene& base, bool qu
   spdlog::info("dt = {:.3g} s (t_c = {:.3g} s, stability limit {:.3g} s)", engine.dt(), lim.contact_time,
                lim.stability_limit);
   cli::Reporter rep(quiet);
-  const auto res = settle(engine, spec, [&](const core::Engine& e) {
-    const auto c = e.stability();
-    Progress p;
-    p.phase = "preparation";
-    p.time = e.time();
-    p.kinetic_ratio = c.kinetic_ratio;
-    p.unbalanced_force = c.unbalanced_force;
-    rep(p);
-  });
+  const auto res = settle(engine, spec, [&](const core::Engine& e) { rep(preparation_progress(e, e.stability())); });
   rep.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& s = engine.grains();
