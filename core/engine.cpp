@@ -213,7 +213,11 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(sce
   time_ = cp.time;
   next_id_ = cp.next_id;
   choose_dt();
-  if (cp.dt > 0) dt_ = cp.dt;
+  // The time step is part of the state: a packing keeps the dt it was made
+  // with (dt_fraction is resolved once, when the first engine is built, and a
+  // later removal of the lightest grain must not change it on resume). An
+  // explicit integration.dt in the scene overrides it (a branch that sets dt).
+  if (scene_.integration.dt <= 0.0 && cp.dt > 0.0) dt_ = cp.dt;
   const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
   kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax);
   ThreadScope ts(scene_.threads);

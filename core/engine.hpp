@@ -95,7 +95,8 @@ class Engine {
   /// Build from a scene and initial grains; ids 0..n-1 in the order given.
   /// Throws Error(InvalidScene | TimeStepTooLarge).
   Engine(const Scene& scene, const std::vector<GrainSpec>& grains);
-  /// Restore from a checkpoint (the scene must be the one it was taken with).
+  /// Restore from a checkpoint. The time step is the checkpoint's unless the
+  /// scene sets an explicit integration.dt (then that one, checked against the limit).
   Engine(const Scene& scene, const Checkpoint& checkpoint);
   ~Engine();
   Engine(const Engine&) = delete;
