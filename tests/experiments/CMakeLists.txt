@@ -30,3 +30,9 @@ add_dependencies(experiments_cli_tests jamlab)
 # test runs in well under a minute on a 2-core machine; 120 s is the guard.
 gtest_discover_tests(experiments_cli_tests TEST_PREFIX "experiments." DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
+# examples/analyse.py (h5py only) on a tiny real ledger.
+add_test(NAME experiments.AnalyseExample
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/analyse_example_test.sh $<TARGET_FILE:jamlab>
+                 ${PROJECT_SOURCE_DIR}/examples/analyse.py)
+set_tests_properties(experiments.AnalyseExample PROPERTIES TIMEOUT 300)
