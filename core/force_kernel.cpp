@@ -363,29 +363,36 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred, double d
   // variant that scatters pair forces directly in pair order gives the same
   // bits but measured 40% slower on the benchmark scene, so there is one path.)
   const bool par = n >= scene_.parallel_min_grains;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (par)
+  std::int64_t touching = 0;  // an integer sum: exact in any order
+#pragma omp parallel for schedule(static) reduction(max : worst) reduction(+ : touching) if (par)
   for (std::size_t p = 0; p < np; ++p) {
     const PairResult r = evaluate_pair(s, pred, dt, update, p);
     if (!r.touching) continue;
+    ++touching;
     worst = std::max(worst, r.overlap);
     pairs.moment[p] = r.moment;
   }
+  // Fewer than 40% of the listed pairs touching: skip open pairs in the gather.
+  const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(np);
 #pragma omp parallel for schedule(static) reduction(max : worst) if (par)
   for (std::size_t k = 0; k < n; ++k) {
     // Predicted velocities of grain k, read before force[k] is overwritten below.
     const Vec3 vk = pred.v(k), wk = pred.w(k);
     Vec3 f, tq;
     body_forces(s, vk, wk, k, f, tq);
-    // Branch-free gather. An open pair's slots hold exact +0.0 (force,
-    // moment, overlap), and a running sum that starts from +0.0 (the body
-    // force; gravity's zero components are normalised to +0.0) is unchanged
-    // bit for bit by adding ±0.0, so open pairs drop out exactly and the
-    // result does not depend on which open pairs the Verlet list holds.
-    // (-1.0) * F is exact, and f + (-F) is f - F bit for bit.
+    // An open pair's slots hold exact +0.0 (force, moment, overlap), and a
+    // running sum that starts from +0.0 (the body force; gravity's zero
+    // components are normalised to +0.0) is unchanged bit for bit by adding
+    // ±0.0. So open pairs may be skipped or added: the bits are the same, and
+    // they do not depend on which open pairs the Verlet list holds. Skipping
+    // wins while few listed pairs touch (the branch predicts well: falling
+    // grains), adding everything branch-free wins in a packing. (-1.0) * F is
+    // exact, and f + (-F) is f - F bit for bit.
     const double rk = s.radius[k];
     for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
       const std::uint32_t code = pairs.grain_entry[e];
       const std::uint32_t p = code >> 1;
+      if (sparse && !(pairs.flags[p] & kTouching)) continue;
       const double sign = 1.0 - 2.0 * static_cast<double>(code & 1u);
       // Lever arm R - δ/2, recomputed exactly as the pair kernel computes it.
       const double lever = rk - 0.5 * pairs.overlap[p];
