@@ -389,8 +389,12 @@ void Engine::step(std::int64_t nsteps) {
     ++step_;
     time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
     if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
+      const auto w = kern.worst_contact(n);
+      const std::string who =
+          w.b >= 0 ? "grains " + std::to_string(s.id[w.a]) + " and " + std::to_string(s.id[static_cast<std::size_t>(w.b)])
+                   : "grain " + std::to_string(s.id[w.a]) + " and wall \"" + scene_.walls[w.wall].name + "\"";
       throw Error(ErrorKind::BlowUp,
-                  "blow-up at step " + std::to_string(step_) + ": overlap reached " +
+                  "blow-up at step " + std::to_string(step_) + ": " + who + " overlap by " +
                       fmt(kern.max_overlap_fraction()) + " of the smallest radius (limit " +
                       fmt(scene_.integration.max_overlap_fraction) + "); dt " + fmt(dt_) +
                       " s, stability limit " + fmt(limits().stability_limit) + " s");

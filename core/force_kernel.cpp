@@ -406,6 +406,24 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred, double d
   max_overlap_fraction_ = worst / rmin_;
 }
 
+ForceKernel::WorstContact ForceKernel::worst_contact(std::size_t n) const {
+  WorstContact w;
+  for (std::size_t p = 0; p < pairs.size(); ++p)
+    if ((pairs.flags[p] & kTouching) && pairs.overlap[p] > w.overlap) {
+      w.overlap = pairs.overlap[p];
+      w.a = pairs.i[p];
+      w.b = pairs.j[p];
+    }
+  for (std::size_t q = 0; q < walls.flags.size() && n > 0; ++q)
+    if ((walls.flags[q] & kTouching) && walls.overlap[q] > w.overlap) {
+      w.overlap = walls.overlap[q];
+      w.a = q % n;
+      w.b = -1;
+      w.wall = q / n;
+    }
+  return w;
+}
+
 void ForceKernel::erase_grain(std::size_t r, std::size_t n_before) {
   // Pairs: drop those with r, shift indices above r; order is preserved.
   PairList next;

@@ -95,6 +95,17 @@ class ForceKernel {
   /// Largest overlap δ in the last compute(), as a fraction of the smallest
   /// radius present (division-free in the loop; conservative for polydisperse scenes).
   double max_overlap_fraction() const { return max_overlap_fraction_; }
+  /// The touching contact with the largest overlap in the last compute():
+  /// storage indices (b = -1 for a wall, then `wall` is its index), for error
+  /// messages. A serial scan: only called once a blow-up is found.
+  struct WorstContact {
+    std::size_t a = 0;
+    std::int64_t b = -1;
+    std::size_t wall = 0;
+    double overlap = 0;
+  };
+  /// See WorstContact.
+  WorstContact worst_contact(std::size_t n) const;
   /// Verlet rebuilds so far.
   std::int64_t builds() const { return builds_; }
 
