@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <functional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace jamlab::analysis {
@@ -53,23 +55,30 @@ CylinderRegion bulk_cylinder(const core::GrainState& s, double rc, double margin
   return r;
 }
 
-double mean_displacement_over_radius(const core::GrainState& a, const core::GrainState& b, double lx, double ly) {
+std::vector<core::Vec3> displacements(const core::GrainState& a, const core::GrainState& b, double lx, double ly) {
   // Both id arrays are ascending: merge.
-  std::size_t i = 0, j = 0, n = 0;
-  double sum = 0, rsum = 0;
-  while (i < a.size() && j < b.size()) {
-    if (a.id[i] < b.id[j]) { ++i; continue; }
-    if (b.id[j] < a.id[i]) { ++j; continue; }
+  std::vector<core::Vec3> out(b.size());
+  std::size_t i = 0;
+  for (std::size_t j = 0; j < b.size(); ++j) {
+    while (i < a.size() && a.id[i] < b.id[j]) ++i;
+    if (i == a.size() || a.id[i] != b.id[j])
+      throw std::invalid_argument("displacements: grain " + std::to_string(b.id[j]) + " is not in the earlier state");
     core::Vec3 d = b.position[j] - a.position[i];
     d.x += lx * static_cast<double>(b.image_x[j] - a.image_x[i]);
     d.y += ly * static_cast<double>(b.image_y[j] - a.image_y[i]);
-    sum += core::norm(d);
-    rsum += b.radius[j];
-    ++n;
-    ++i;
-    ++j;
+    out[j] = d;
   }
-  return n ? (sum / static_cast<double>(n)) / (rsum / static_cast<double>(n)) : 0.0;
+  return out;
+}
+
+double mean_displacement_over_radius(const std::vector<core::Vec3>& d, const core::GrainState& now) {
+  double sum = 0, rsum = 0;
+  for (std::size_t j = 0; j < d.size(); ++j) {
+    sum += core::norm(d[j]);
+    rsum += now.radius[j];
+  }
+  const double n = static_cast<double>(d.size());
+  return d.empty() ? 0.0 : (sum / n) / (rsum / n);
 }
 
 double packing_top(const core::GrainState& s) {

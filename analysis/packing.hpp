@@ -2,6 +2,7 @@
 /// \file packing.hpp
 /// Packing-fraction estimators on a grain state.
 #include <cstddef>
+#include <vector>
 
 #include "core/grain_state.hpp"
 
@@ -43,10 +44,14 @@ double free_surface(const core::GrainState& s, double area);
 /// z = 0: `margin` [m] inside the wall, above the floor and below the free surface.
 CylinderRegion bulk_cylinder(const core::GrainState& s, double rc, double margin);
 
-/// Mean displacement |x_now - x_then| of the grains present in both states
-/// (matched by id, unwrapped through periodic image counts), divided by the
-/// mean radius: the paper's D_avg / R. `lx`, `ly` are the periodic edges (0: none).
-double mean_displacement_over_radius(const core::GrainState& then, const core::GrainState& now, double lx = 0,
-                                     double ly = 0);
+/// Displacement x_now - x_then of every grain of `now` (storage order),
+/// matched by id in `then` and unwrapped through the periodic image counts;
+/// `lx`, `ly` are the periodic edges (0: none). Every grain of `now` must be
+/// in `then` (a removal only takes grains away); throws std::invalid_argument otherwise.
+std::vector<core::Vec3> displacements(const core::GrainState& then, const core::GrainState& now, double lx = 0,
+                                      double ly = 0);
+
+/// Mean |displacement| divided by the mean radius of `now`: the paper's D_avg / R.
+double mean_displacement_over_radius(const std::vector<core::Vec3>& displacement, const core::GrainState& now);
 
 }  // namespace jamlab::analysis

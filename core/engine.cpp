@@ -201,7 +201,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
     if (pb.x) { const double L = pb.x_hi - pb.x_lo; while (p.x < pb.x_lo) { p.x += L; --state_.image_x[k]; } while (p.x >= pb.x_hi) { p.x -= L; ++state_.image_x[k]; } }
     if (pb.y) { const double L = pb.y_hi - pb.y_lo; while (p.y < pb.y_lo) { p.y += L; --state_.image_y[k]; } while (p.y >= pb.y_hi) { p.y -= L; ++state_.image_y[k]; } }
   }
-  kernel_->update_neighbours(state_, true);
+  kernel_->rebuild(state_);
   kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
 }
@@ -221,7 +221,7 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(sce
   const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
   kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax);
   ThreadScope ts(scene_.threads);
-  kernel_->update_neighbours(state_, true);
+  kernel_->rebuild(state_);
   // Springs back into their slots (both lists sorted by ids = storage order).
   auto& pl = kernel_->pairs;
   std::size_t q = 0;
@@ -472,19 +472,6 @@ void Engine::check_blowup() {
   have_last_energy_ = true;
 }
 
-std::int64_t Engine::run_until(const std::function<bool()>& stop, std::int64_t check_every,
-                               std::int64_t max_steps) {
-  std::int64_t done = 0;
-  if (check_every < 1) check_every = 1;
-  while (done < max_steps) {
-    if (stop()) break;
-    const std::int64_t chunk = std::min(check_every, max_steps - done);
-    step(chunk);
-    done += chunk;
-  }
-  return done;
-}
-
 GrainId Engine::add_grain(const GrainSpec& spec) {
   validate_grain(spec, scene_, state_.size());
   ThreadScope ts(scene_.threads);
@@ -492,7 +479,7 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   push_grain(state_, spec, next_id_);
   kernel_->append_grain(n);
   refresh_derived();
-  kernel_->update_neighbours(state_, true);
+  kernel_->rebuild(state_);
   kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
   return next_id_++;
@@ -506,7 +493,7 @@ void Engine::remove_grain(GrainId id) {
   state_.erase(*idx);
   kernel_->erase_grain(*idx, n);
   refresh_derived();
-  kernel_->update_neighbours(state_, true);
+  kernel_->rebuild(state_);
   // F(t) without the removed grain, at the same instant (no spring increment).
   kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
@@ -550,10 +537,7 @@ std::vector<ContactRecord> Engine::contacts() const {
     c.i = pl.i[p];
     c.j = pl.j[p];
     c.overlap = pl.overlap[p];
-    Vec3 d = state_.position[pl.j[p]] - state_.position[pl.i[p]];
-    const Periodicity& pb = scene_.periodic;
-    if (pb.x) { const double L = pb.x_hi - pb.x_lo; if (d.x > 0.5 * L) d.x -= L; else if (d.x < -0.5 * L) d.x += L; }
-    if (pb.y) { const double L = pb.y_hi - pb.y_lo; if (d.y > 0.5 * L) d.y -= L; else if (d.y < -0.5 * L) d.y += L; }
+    const Vec3 d = kernel_->min_image(state_.position[pl.j[p]] - state_.position[pl.i[p]]);
     c.normal = d / norm(d);
     c.force = pl.force[p];
     c.sliding = pl.flags[p] & kSliding;

@@ -12,7 +12,6 @@
 ///   3. half kick   v += F/m dt/2.
 /// Failures are reported by throwing `core::Error`; core never logs.
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -104,10 +103,6 @@ class Engine {
 
   /// Advance n steps. Throws Error(BlowUp) naming the step and grain.
   void step(std::int64_t n = 1);
-  /// Step until `stop()` is true, checked every `check_every` steps, or max_steps
-  /// are done; returns the steps taken.
-  std::int64_t run_until(const std::function<bool()>& stop, std::int64_t check_every,
-                         std::int64_t max_steps);
 
   /// Add a grain; returns its new id. Forces are refreshed so the state is consistent.
   GrainId add_grain(const GrainSpec& spec);

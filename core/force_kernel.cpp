@@ -38,11 +38,10 @@ void ForceKernel::refresh_grain_constants(const GrainState& s) {
 }
 
 void ForceKernel::update_neighbours(const GrainState& s, bool force, double max_displacement2) {
-  if (force || !list_valid(s.size()) || max_displacement2 > 0.25 * skin_ * skin_)
-    update_neighbours(s, true);
+  if (force || !list_valid(s.size()) || max_displacement2 > 0.25 * skin_ * skin_) rebuild(s);
 }
 
-void ForceKernel::update_neighbours(const GrainState& s, bool force) {
+void ForceKernel::rebuild(const GrainState& s) {
   const std::size_t n = s.size();
   if (wall_damping_.size() != n) refresh_grain_constants(s);
   if (walls.n != n) {
@@ -55,19 +54,7 @@ void ForceKernel::update_neighbours(const GrainState& s, bool force) {
     walls.normal.assign(w * n, Vec3{});
     walls.flags.assign(w * n, 0);
   }
-  bool rebuild = force || pairs.reference.size() != n;
-  if (!rebuild) {
-    // Max is order independent, so this reduction is deterministic.
-    const double limit2 = 0.25 * skin_ * skin_;
-    double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= scene_.parallel_min_grains)
-    for (std::size_t k = 0; k < n; ++k) {
-      const Vec3 d = min_image(s.position[k] - pairs.reference[k]);
-      worst = std::max(worst, norm2(d));
-    }
-    rebuild = worst > limit2;
-  }
-  if (rebuild) build(s);
+  build(s);
 }
 
 void ForceKernel::build(const GrainState& s) {

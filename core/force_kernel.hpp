@@ -67,9 +67,9 @@ class ForceKernel {
   /// Prepare for a scene; `skin` is the Verlet skin [m].
   ForceKernel(const Scene& scene, double skin);
 
-  /// Rebuild the list if any grain moved more than skin/2 since the last build
-  /// (or always when `force`); carries springs of surviving pairs.
-  void update_neighbours(const GrainState& s, bool force);
+  /// Rebuild the list now (sizing the wall rows for the grain count);
+  /// carries springs of surviving pairs.
+  void rebuild(const GrainState& s);
   /// Rebuild when `max_displacement2` (largest squared displacement since the
   /// last build, measured by the caller) exceeds (skin/2)², or when forced.
   void update_neighbours(const GrainState& s, bool force, double max_displacement2);
@@ -109,6 +109,21 @@ class ForceKernel {
   /// Verlet rebuilds so far.
   std::int64_t builds() const { return builds_; }
 
+  /// Minimum-image form of a separation in the periodic directions.
+  Vec3 min_image(Vec3 d) const {
+    // Branches instead of round(): exact, and grains are wrapped every step so
+    // |d| < L always holds.
+    if (lx_ > 0) {
+      if (d.x > 0.5 * lx_) d.x -= lx_;
+      else if (d.x < -0.5 * lx_) d.x += lx_;
+    }
+    if (ly_ > 0) {
+      if (d.y > 0.5 * ly_) d.y -= ly_;
+      else if (d.y < -0.5 * ly_) d.y += ly_;
+    }
+    return d;
+  }
+
   PairList pairs;        ///< grain–grain list and history
   WallContacts walls;    ///< grain–wall history
 
@@ -127,19 +142,6 @@ class ForceKernel {
                    Vec3& tq) const;
   double wall_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, double dt, bool update,
                      std::size_t k, Vec3& f, Vec3& tq);
-  Vec3 min_image(Vec3 d) const {
-    // Branches instead of round(): exact, and grains are wrapped every step so
-    // |d| < L always holds.
-    if (lx_ > 0) {
-      if (d.x > 0.5 * lx_) d.x -= lx_;
-      else if (d.x < -0.5 * lx_) d.x += lx_;
-    }
-    if (ly_ > 0) {
-      if (d.y > 0.5 * ly_) d.y -= ly_;
-      else if (d.y < -0.5 * ly_) d.y += ly_;
-    }
-    return d;
-  }
 
   Scene scene_;
   LawConstants law_;

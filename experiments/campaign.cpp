@@ -190,23 +190,14 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   const double ly = c.container.kind == "periodic_box" ? c.container.size_y : 0.0;
   r.phi_after = after.phi;
   r.mean_z = after.mean_z;
-  r.displacement_avg = analysis::mean_displacement_over_radius(parent, now, lx, ly);
+  result.observables.displacement = analysis::displacements(parent, now, lx, ly);
+  r.displacement_avg = analysis::mean_displacement_over_radius(result.observables.displacement, now);
   r.relaxation_steps = out.steps;
   r.simulated_time = out.time;
   r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
   r.rng = removal_key(c);
   r.wall_time = seconds_since(t0);
   result.observables.contact_number = after.z;
-  // Per-grain displacement since the parent (both id lists ascending).
-  result.observables.displacement.resize(now.size());
-  std::size_t j = 0;
-  for (std::size_t i = 0; i < now.size(); ++i) {
-    while (parent.id[j] < now.id[i]) ++j;
-    core::Vec3 d = now.position[i] - parent.position[j];
-    d.x += lx * static_cast<double>(now.image_x[i] - parent.image_x[j]);
-    d.y += ly * static_cast<double>(now.image_y[i] - parent.image_y[j]);
-    result.observables.displacement[i] = d;
-  }
   return result;
 }
 
@@ -215,12 +206,13 @@ std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k,
 }
 
 CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Config& c, const std::atomic<bool>* stop,
-                            const ProgressFn& progress) {
+                            const ProgressFn& progress, const CommittedFn& committed) {
   for (std::int64_t k = led.steps(); k <= c.campaign.removals; ++k) {
     if (stop && stop->load()) return CampaignStatus::Interrupted;
     StepResult res = removal_step(e, c, k, stop, progress);
     if (res.interrupted) return CampaignStatus::Interrupted;
-    led.append(e.checkpoint(), res.record, res.observables);
+    const ledger::StepRecord& stored = led.append(e.checkpoint(), res.record, res.observables);
+    if (committed) committed(stored);
   }
   return CampaignStatus::Complete;
 }

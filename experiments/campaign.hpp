@@ -71,10 +71,13 @@ std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k,
 /// Outcome of running a campaign loop.
 enum class CampaignStatus { Complete, Interrupted };
 
+/// Called after each commit with the record as stored (may be empty).
+using CommittedFn = std::function<void(const ledger::StepRecord&)>;
+
 /// Commit removal steps ledger.steps() .. c.campaign.removals into `led`,
 /// starting from `e` holding the state of the last committed step.
 CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Config& c, const std::atomic<bool>* stop,
-                            const ProgressFn& progress);
+                            const ProgressFn& progress, const CommittedFn& committed = {});
 
 /// An engine in the campaign scene restored from a committed step.
 std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Config& c);

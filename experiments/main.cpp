@@ -53,23 +53,12 @@ void print_step(const ledger::StepRecord& r) {
 int campaign_loop(ledger::Ledger& led, const Config& c, bool quiet) {
   auto engine = restore(led, led.steps() - 1, c);
   cli::Reporter rep(quiet);
-  const ProgressFn progress = [&](const Progress& p) { rep(p); };
-  const std::int64_t first = led.steps();
-  CampaignStatus st = CampaignStatus::Complete;
-  for (std::int64_t k = first; k <= c.campaign.removals; ++k) {
-    if (cli::stop_flag().load()) {
-      st = CampaignStatus::Interrupted;
-      break;
-    }
-    StepResult res = removal_step(*engine, c, k, &cli::stop_flag(), progress);
-    if (res.interrupted) {
-      st = CampaignStatus::Interrupted;
-      break;
-    }
-    const auto& stored = led.append(engine->checkpoint(), res.record, res.observables);
-    rep.finish();
-    if (!quiet) print_step(stored);
-  }
+  const CampaignStatus st = run_campaign(
+      led, *engine, c, &cli::stop_flag(), [&](const Progress& p) { rep(p); },
+      [&](const ledger::StepRecord& stored) {
+        rep.finish();
+        if (!quiet) print_step(stored);
+      });
   rep.finish();
   if (st == CampaignStatus::Interrupted) {
     spdlog::warn("interrupted: the ledger holds steps 0..{}; `jamlab resume {}` continues", led.steps() - 1,

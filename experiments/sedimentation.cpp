@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/rng.hpp"
+#include "experiments/relaxation.hpp"
 
 namespace jamlab::experiments {
 
@@ -74,23 +75,21 @@ core::Scene cylinder_scene(const SedimentationSpec& spec, const core::Scene& bas
 
 SedimentationResult settle(core::Engine& engine, const SedimentationSpec& spec,
                            const std::function<void(const core::Engine&)>& progress) {
-  SedimentationResult r;
-  const std::int64_t every =
+  // A relaxation whose check period starts at, and stays at, check_interval_time.
+  RelaxSchedule sched;
+  sched.max_time = spec.max_time;
+  sched.first_check =
       std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(spec.check_interval_time / engine.dt())));
-  const std::int64_t max_steps = static_cast<std::int64_t>(std::ceil(spec.max_time / engine.dt()));
-  const std::int64_t start = engine.step_count();
-  while (engine.step_count() - start < max_steps) {
-    engine.step(std::min(every, max_steps - (engine.step_count() - start)));
-    r.certificate = engine.stability();
-    if (progress) progress(engine);
-    if (r.certificate.check(spec.thresholds)) {
-      r.settled = true;
-      break;
-    }
-  }
-  r.certificate.passed = r.settled;
-  r.steps = engine.step_count() - start;
-  r.simulated_time = static_cast<double>(r.steps) * engine.dt();
+  sched.max_interval = spec.check_interval_time;
+  const RelaxOutcome out = relax(engine, spec.thresholds, sched, nullptr,
+                                 [&](const core::Engine& e, const core::StabilityCertificate&) {
+                                   if (progress) progress(e);
+                                 });
+  SedimentationResult r;
+  r.certificate = out.certificate;
+  r.settled = out.passed;
+  r.steps = out.steps;
+  r.simulated_time = out.time;
   return r;
 }
 
