@@ -686,7 +686,7 @@ std::vector<ContactRecord> Engine::contacts() const {
   return out;
 }
 
-StabilityCertificate Engine::stability() const {
+StabilityCertificate Engine::stability(int constrained_contacts) const {
   StabilityCertificate c;
   const GrainState& s = state_;
   const std::size_t n = s.size();
@@ -721,7 +721,7 @@ StabilityCertificate Engine::stability() const {
     const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
     const double ratio = e / (s.mass[k] * g * s.radius[k]);
     ke_all += ratio;
-    if (z[k] >= 2) {
+    if (z[k] >= constrained_contacts) {
       ke_con += ratio;
       ++ncon;
     } else {

@@ -255,6 +255,8 @@ std::vector<Field> config_fields(Config& c) {
                     number("sliding_fraction", c.stability.sliding_fraction, "sliding contacts / contacts", 0, 1),
                     number("max_force_ratio", c.stability.max_force_ratio, "max |F_net| / (m g) over grains", 0,
                            kInf),
+                    integer("constrained_contacts", c.stability.constrained_contacts,
+                            "force-bearing contacts that make a grain count in kinetic_ratio", 1, 1000),
                 };
               }),
       section("preparation", "sedimentation into the container (step 0)",
@@ -378,6 +380,15 @@ Config parse_config(const std::string& json_text) {
   }
   read_object(j, "", config_fields(c));
   cross_checks(c);
+  return c;
+}
+
+Config parse_stored_config(const std::string& json_text) {
+  Config c = parse_config(json_text);
+  const json j = json::parse(json_text);
+  const bool has = j.contains("stability") && j["stability"].is_object() &&
+                   j["stability"].contains("constrained_contacts");
+  if (!has) c.stability.constrained_contacts = 2;  // the rule before the key existed
   return c;
 }
 

@@ -45,7 +45,7 @@ struct Failure {
 };
 
 Config config_of(const ledger::Ledger& led, int threads) {
-  Config c = parse_config(led.config());
+  Config c = parse_stored_config(led.config());
   if (threads > 0) c.threads = threads;
   return c;
 }
@@ -132,14 +132,14 @@ int verb_branch(const std::string& dir, std::int64_t k, const std::string& out, 
   if (k < 0 || k >= parent.steps())
     throw Failure{kBadInput, "step " + std::to_string(k) + " is not in " + dir + " (steps 0.." +
                                  std::to_string(parent.steps() - 1) + ")"};
-  const Config pc = parse_config(parent.config());
+  const Config pc = parse_stored_config(parent.config());
   std::string text = parent.config();
   bool removals_set = false;
   for (const auto& s : sets) {
     text = apply_override(text, s);
     if (s.rfind("campaign.removals=", 0) == 0) removals_set = true;
   }
-  Config c = parse_config(text);
+  Config c = parse_stored_config(text);
   if (seed) c.seed = *seed;
   // Continue the parent's numbering of removals: with the same seed the
   // branch's step j draws exactly what the parent's step k + j drew.
@@ -228,7 +228,7 @@ int verb_verify(const std::string& dir, const std::string& replay, bool force, b
 
 int verb_inspect(const std::string& dir, bool as_json) {
   const ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
-  const Config c = parse_config(led.config());
+  const Config c = parse_stored_config(led.config());
   const auto chain = led.lineage();
   if (as_json) {
     nlohmann::json j;

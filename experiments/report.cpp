@@ -211,7 +211,7 @@ Series load_series(const fs::path& dir) {
   std::int64_t planned = -1;
   double config_lx = 0, config_ly = 0;  // periodic edges from the config (the campaign records no ledger Box)
   try {
-    const Config c = parse_config(led.config());
+    const Config c = parse_stored_config(led.config());
     if (c.container.kind == "periodic_box") {
       config_lx = c.container.size_x;
       config_ly = c.container.size_y;

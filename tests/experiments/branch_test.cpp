@@ -172,3 +172,24 @@ TEST(Branch, SetNumberOverflowIsBadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace jamlab;
+
+/// A ledger written before `stability.constrained_contacts` existed was
+/// certified with the two-contact rule; parse_stored_config keeps that rule so
+/// resume, branch and replay run the code the ledger was made with, while a
+/// fresh config (and a ledger that names the key) gets the value it says.
+TEST(StoredConfig, KeysNewerThanTheLedgerKeepTheOldRule) {
+  nlohmann::json j = nlohmann::json::parse(experiments::to_json(experiments::Config{}));
+  EXPECT_EQ(experiments::parse_config(j.dump()).stability.constrained_contacts, 3);
+  EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.constrained_contacts, 3);
+  j["stability"]["constrained_contacts"] = 4;
+  EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.constrained_contacts, 4);
+  j["stability"].erase("constrained_contacts");
+  EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.constrained_contacts, 2);
+  EXPECT_EQ(experiments::parse_config(j.dump()).stability.constrained_contacts, 3);
+}
+
+}  // namespace

@@ -46,6 +46,47 @@ TEST(Rest, SingleGrainOnFloor) {
   EXPECT_TRUE(cert.check(core::StabilityThresholds{}));
 }
 
+/// The zero mode behind StabilityThresholds::constrained_contacts: a sphere
+/// pinched between two parallel walls (two contacts) spinning about the axis
+/// through its contact points moves neither contact point, so no tangential
+/// force acts and nothing damps the spin (analytic: ω is conserved). A second
+/// sphere in the corner of floor and walls has three contacts and comes to
+/// rest. The certificate must count the spinner as free under the default
+/// rule and as constrained under the old rule of two contacts.
+TEST(Rest, TwoContactSpinIsAZeroModeAndCountsAsFree) {
+  constexpr double kPinch = 1.0e-5;  // wall overlap of each sphere [m]
+  constexpr double kSpin = 1.0;      // spin about the contact axis [rad/s]
+  Scene sc;
+  sc.gravity = {0, 0, -kG};
+  sc.law.kn = kStiffness;
+  sc.law.friction = 1000;
+  sc.walls = {Wall::floor(0.0), Wall::plane({-(kRadius - kPinch), 0, 0}, {1, 0, 0}, "left"),
+              Wall::plane({kRadius - kPinch, 0, 0}, {-1, 0, 0}, "right")};
+  sc.threads = 1;
+  GrainSpec spinner;
+  spinner.position = {0, 0, 0.05};
+  spinner.angular_velocity = {kSpin, 0, 0};
+  GrainSpec corner;
+  corner.position = {0, 0.03, kRadius};
+  Engine en(sc, {spinner, corner});
+  en.step(static_cast<std::int64_t>(std::llround(kRestTime / en.dt())));
+  const auto& g = en.grains();
+  report("pinched sphere spin about its contact axis [rad/s]", kSpin, g.angular_velocity[0].x);
+  EXPECT_LT(rel_err(g.angular_velocity[0].x, kSpin), 1e-9);
+  // ½ I ω² / (m g R) = 0.2 R ω² / g for a solid sphere.
+  const double spin_ratio = 0.2 * kRadius * kSpin * kSpin / kG;
+  const core::StabilityCertificate by3 = en.stability(3), by2 = en.stability(2);
+  report("free grain kinetic ratio (3-contact rule)", spin_ratio, by3.free_kinetic_ratio);
+  EXPECT_EQ(by3.free_grains, 1);
+  EXPECT_LT(rel_err(by3.free_kinetic_ratio, spin_ratio), 1e-6);
+  EXPECT_LT(by3.kinetic_ratio, 1e-10);  // the corner sphere alone, at rest
+  EXPECT_EQ(by2.free_grains, 0);
+  report("mean kinetic ratio (2-contact rule)", spin_ratio / 2, by2.kinetic_ratio);
+  EXPECT_LT(rel_err(by2.kinetic_ratio, spin_ratio / 2), 1e-3);
+  EXPECT_TRUE(by3.check(core::StabilityThresholds{}));
+  EXPECT_FALSE(by2.check(core::StabilityThresholds{}));
+}
+
 /// Grains in the small pile: a few layers of 5 in a 4-diameter cylinder.
 constexpr std::int64_t kPileGrains = 40;
 /// Cylinder radius of the pile [m] (four grain diameters).
