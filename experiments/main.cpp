@@ -551,6 +551,12 @@ int main(int argc, char** argv) {
   sed->add_option("--fluid-density", base.fluid.density, "fluid density [kg/m^3]")->capture_default_str()->check(CLI::NonNegativeNumber);
   sed->add_option("--max-time", spec.max_time, "settling time limit [s]")->capture_default_str()->check(CLI::PositiveNumber);
 
+  // CLI11 lists only a verb's own options under `jamlab VERB --help`; say
+  // there that the global ones may follow the verb too.
+  for (CLI::App* verb : app.get_subcommands([](CLI::App*) { return true; }))
+    verb->footer("Global options, also accepted after the verb: --threads N (OpenMP threads; never changes a "
+                 "result bit), -q/--quiet (no progress output). Exit codes: 0 ok, 1 run failed, 2 bad input.");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
