@@ -250,7 +250,8 @@ int verb_inspect(const std::string& dir, bool as_json) {
                             {"mean_z", num(r.mean_z)}, {"relaxation_steps", r.relaxation_steps},
                             {"simulated_time", num(r.simulated_time)}, {"wall_time", num(r.wall_time)},
                             {"certified", r.certificate.passed}, {"hit_step_limit", r.certificate.hit_step_limit},
-                            {"state_hash", r.state_hash.hex()}, {"step_hash", r.step_hash.hex()}});
+                            {"chi_theta", num(r.chi_theta)}, {"chi_theta_normalised", num(r.chi_theta_normalised)},
+                            {"s2", num(r.s2)}, {"state_hash", r.state_hash.hex()}, {"step_hash", r.step_hash.hex()}});
     }
     std::cout << j.dump(2) << "\n";
     return kOk;

@@ -6,6 +6,8 @@
 // config's full axis lengths.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <sstream>
 
@@ -53,6 +55,18 @@ TEST(ShapedLedger, AnalyseReportRenderExport) {
     const double phi = std::stod(row[sc.col("phi_after")]);
     EXPECT_GT(phi, 0.45) << k;
     EXPECT_LT(phi, 0.75) << k;
+  }
+
+  // `inspect --json` carries the recorded orientational order, equal to the
+  // sidecar's recomputation checked above.
+  r = run_jamlab({"inspect", led.string(), "--json"}, tmp.path());
+  ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
+  const auto js = nlohmann::json::parse(r.out);
+  ASSERT_EQ(js["steps"].size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& row = sc.rows[k];
+    EXPECT_EQ(js["steps"][k]["chi_theta"].get<double>(), std::stod(row[sc.col("chi_theta")])) << k;
+    EXPECT_EQ(js["steps"][k]["s2"].get<double>(), std::stod(row[sc.col("s2")])) << k;
   }
 
   if (on_path("gnuplot")) {
