@@ -721,15 +721,16 @@ StabilityCertificate Engine::stability(int constrained_contacts) const {
     const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
     const double ratio = e / (s.mass[k] * g * s.radius[k]);
     ke_all += ratio;
+    const double f = norm(s.force[k]);
     if (z[k] >= constrained_contacts) {
       ke_con += ratio;
       ++ncon;
+      c.max_force_ratio = std::max(c.max_force_ratio, f / (s.mass[k] * g));
     } else {
       ++c.free_grains;
       c.free_kinetic_ratio = std::max(c.free_kinetic_ratio, ratio);
+      c.free_force_ratio = std::max(c.free_force_ratio, f / (s.mass[k] * g));
     }
-    const double f = norm(s.force[k]);
-    c.max_force_ratio = std::max(c.max_force_ratio, f / (s.mass[k] * g));
     fnet += f;
     tnet += norm(s.torque[k]);
     rsum += s.radius[k];

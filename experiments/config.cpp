@@ -253,8 +253,10 @@ std::vector<Field> config_fields(Config& c) {
                     number("unbalanced_torque", c.stability.unbalanced_torque,
                            "mean |tau_net| / (mean |F_contact| mean R)", 0, kInf),
                     number("sliding_fraction", c.stability.sliding_fraction, "sliding contacts / contacts", 0, 1),
-                    number("max_force_ratio", c.stability.max_force_ratio, "max |F_net| / (m g) over grains", 0,
-                           kInf),
+                    number("max_force_ratio", c.stability.max_force_ratio,
+                           "max |F_net| / (m g) over constrained grains", 0, kInf),
+                    number("free_force_ratio", c.stability.free_force_ratio,
+                           "max |F_net| / (m g) over free grains (fewer than constrained_contacts)", 0, kInf),
                     integer("constrained_contacts", c.stability.constrained_contacts,
                             "force-bearing contacts that make a grain count in kinetic_ratio", 1, 1000),
                 };
@@ -386,9 +388,13 @@ Config parse_config(const std::string& json_text) {
 Config parse_stored_config(const std::string& json_text) {
   Config c = parse_config(json_text);
   const json j = json::parse(json_text);
-  const bool has = j.contains("stability") && j["stability"].is_object() &&
-                   j["stability"].contains("constrained_contacts");
-  if (!has) c.stability.constrained_contacts = 2;  // the rule before the key existed
+  const auto has = [&j](const char* key) {
+    return j.contains("stability") && j["stability"].is_object() && j["stability"].contains(key);
+  };
+  // The rules before each key existed: two contacts made a grain constrained,
+  // and every grain was held to max_force_ratio.
+  if (!has("constrained_contacts")) c.stability.constrained_contacts = 2;
+  if (!has("free_force_ratio")) c.stability.free_force_ratio = c.stability.max_force_ratio;
   return c;
 }
 

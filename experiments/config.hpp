@@ -117,7 +117,8 @@ Config parse_config(const std::string& json_text);
 /// Parse the resolved config stored in a ledger. Keys added to the schema after
 /// the ledger was written take the value that reproduces the code that wrote it,
 /// not today's default: a ledger without `stability.constrained_contacts` was
-/// certified with 2, so it resumes, branches and replays with 2.
+/// certified with 2, so it resumes, branches and replays with 2; one without
+/// `stability.free_force_ratio` held free grains to `max_force_ratio`.
 Config parse_stored_config(const std::string& json_text);
 /// Read and parse a file. Throws ConfigError (also for a missing file).
 Config load_config(const std::string& path);

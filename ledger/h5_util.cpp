@@ -230,6 +230,12 @@ Handle open_group(hid_t loc, const std::string& path) {
   return check(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), K::Group, path, "cannot open group");
 }
 
+bool attr_exists(hid_t loc, const std::string& name) {
+  const htri_t r = H5Aexists(loc, name.c_str());
+  if (r < 0) H5Eclear2(H5E_DEFAULT);
+  return r > 0;
+}
+
 bool exists(hid_t loc, const std::string& path) {
   // H5Lexists fails (rather than returning false) when an intermediate group
   // is missing, so test each prefix in turn.
@@ -505,7 +511,7 @@ std::vector<std::uint8_t> read_table(hid_t loc, const std::string& name, hid_t t
   Handle t = check(H5Dget_type(d.get()), K::Datatype, obj, "datatype");
   if (H5Tequal(t.get(), type) <= 0) {
     H5Eclear2(H5E_DEFAULT);
-    throw Failure(obj, "table columns differ from this build's");
+    throw Failure(obj, "table columns differ from this build's");  // = detail::kIndexColumnsDiffer
   }
   Handle s = check(H5Dget_space(d.get()), K::Dataspace, obj, "dataspace");
   if (H5Sget_simple_extent_ndims(s.get()) != 1) throw Failure(obj, "table is not 1-D");

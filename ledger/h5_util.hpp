@@ -87,6 +87,8 @@ Handle create_group(hid_t loc, const std::string& name);
 Handle open_group(hid_t loc, const std::string& path);
 /// True when every component of `path` exists (no error when one is missing).
 bool exists(hid_t loc, const std::string& path);
+/// True when `loc` carries an attribute of this name.
+bool attr_exists(hid_t loc, const std::string& name);
 /// A hard link `name` under `loc` to the object at absolute `target`.
 void hard_link(hid_t loc, const std::string& target, const std::string& name);
 /// An external link `name` under `loc` to `object` in `file` (relative paths are

@@ -126,7 +126,10 @@ std::vector<Problem> Ledger::verify() const {
           add(static_cast<std::int64_t>(k), "index.h5", "/" + name, "links to " + it->second + ", not " + want);
       }
     } catch (const detail::FileError& e) {
-      add(-1, "index.h5", e.field(), e.reason());
+      // An index written by a build with other record fields is not damage:
+      // it is derived, reading falls back to the step files, and the next
+      // commit rewrites it with this build's columns.
+      if (e.reason() != detail::kIndexColumnsDiffer) add(-1, "index.h5", e.field(), e.reason());
     } catch (const Error& e) {
       add(-1, "index.h5", "file", e.what());
     }

@@ -16,6 +16,7 @@ Certificate Certificate::from(const core::StabilityCertificate& c, bool hit_limi
   out.max_force_ratio = c.max_force_ratio;
   out.free_grains = c.free_grains;
   out.free_kinetic_ratio = c.free_kinetic_ratio;
+  out.free_force_ratio = c.free_force_ratio;
   out.contacts = c.contacts;
   out.passed = c.passed;
   out.hit_step_limit = hit_limit;

@@ -29,13 +29,16 @@ struct RngKey {
 
 /// The mechanical-stability certificate of the relaxation that produced a state.
 struct Certificate {
-  double kinetic_ratio = kNotComputed;      ///< mean (½mv² + ½Iω²) / (m g R), grains with >= 2 contacts
+  double kinetic_ratio = kNotComputed;      ///< mean (½mv² + ½Iω²) / (m g R), constrained grains
   double unbalanced_force = kNotComputed;   ///< mean |F_net| / mean |F_contact|
   double unbalanced_torque = kNotComputed;  ///< mean |τ_net| / (mean |F_contact| · mean R)
   double sliding_fraction = kNotComputed;   ///< sliding / force-bearing contacts
-  double max_force_ratio = kNotComputed;    ///< max over grains of |F_net| / (m g)
-  std::int64_t free_grains = -1;            ///< grains with < 2 force-bearing contacts (-1: not recorded)
+  double max_force_ratio = kNotComputed;    ///< max over constrained grains of |F_net| / (m g)
+  std::int64_t free_grains = -1;            ///< grains below stability.constrained_contacts (-1: not recorded)
   double free_kinetic_ratio = kNotComputed; ///< largest kinetic ratio among those free grains
+  /// Largest |F_net| / (m g) among the free grains; not computed in step files
+  /// written before the field existed (their max_force_ratio covers all grains).
+  double free_force_ratio = kNotComputed;
   std::int64_t contacts = -1;               ///< force-bearing contacts (-1: not recorded)
   bool passed = false;                      ///< all measures below their thresholds
   bool hit_step_limit = false;              ///< relaxation stopped at its step limit, not by passing

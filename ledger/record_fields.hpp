@@ -43,6 +43,7 @@ void visit_record_fields(F&& f, Rec&... r) {
   f("max_force_ratio", r.certificate.max_force_ratio...);
   f("free_grains", r.certificate.free_grains...);
   f("free_kinetic_ratio", r.certificate.free_kinetic_ratio...);
+  f("free_force_ratio", r.certificate.free_force_ratio...);
   f("contacts", r.certificate.contacts...);
   f("certificate_passed", r.certificate.passed...);
   f("hit_step_limit", r.certificate.hit_step_limit...);

@@ -53,6 +53,10 @@ void write_record(hid_t file, const StepRecord& rec) {
   h5::write_text(g.get(), "parameters", rec.parameters);
 }
 
+/// Record fields added after format 1 was first written: a step file without
+/// one is older, not damaged, and the field reads as not computed.
+bool added_later(const char* name) { return std::strcmp(name, "free_force_ratio") == 0; }
+
 StepRecord read_record(hid_t file) {
   StepRecord rec;
   const std::string o = "/record";
@@ -60,6 +64,7 @@ StepRecord read_record(hid_t file) {
   visit_record_fields(
       [&](const char* name, auto& v) {
         using T = std::decay_t<decltype(v)>;
+        if (added_later(name) && !h5::attr_exists(g.get(), name)) return;  // keeps the default
         if constexpr (std::is_same_v<T, bool>) v = h5::read_attr_bool(g.get(), name, o);
         else if constexpr (std::is_same_v<T, Hash128>) {
           if (!parse_hash(h5::read_attr_str(g.get(), name, o), v))

@@ -190,6 +190,12 @@ TEST(StoredConfig, KeysNewerThanTheLedgerKeepTheOldRule) {
   j["stability"].erase("constrained_contacts");
   EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.constrained_contacts, 2);
   EXPECT_EQ(experiments::parse_config(j.dump()).stability.constrained_contacts, 3);
+  // Before free_force_ratio existed every grain was held to max_force_ratio.
+  j["stability"]["max_force_ratio"] = 0.02;
+  EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.free_force_ratio, 0.1);
+  j["stability"].erase("free_force_ratio");
+  EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.free_force_ratio, 0.02);
+  EXPECT_EQ(experiments::parse_config(j.dump()).stability.free_force_ratio, 0.1);
 }
 
 }  // namespace

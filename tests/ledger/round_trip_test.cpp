@@ -2,9 +2,14 @@
 // record come back bit for bit (memcmp, so NaN payloads and -0.0 count).
 #include <gtest/gtest.h>
 
+#include <hdf5.h>
+
+#include <cmath>
 #include <cstring>
+#include <fstream>
 
 #include "ledger/ledger.hpp"
+#include "ledger/file_seal.hpp"
 #include "ledger/step_hash.hpp"
 #include "ledger_test_support.hpp"
 
@@ -175,6 +180,50 @@ TEST(RoundTrip, ProvenanceIsRecorded) {
   EXPECT_EQ(p.start_time.size(), 20u) << p.start_time;
   EXPECT_TRUE(p.parent_ledger_id.empty());
   EXPECT_EQ(back.config(), led.config());
+}
+
+}  // namespace
+}  // namespace jamlab::ledger::test
+
+namespace jamlab::ledger::test {
+namespace {
+
+/// A step file written before `free_force_ratio` existed (the field is simply
+/// absent from /record) is read as an older file, not a damaged one: the field
+/// comes back not computed and every other field as written. The old file is
+/// made by deleting the attribute from a fresh step file and sealing it again.
+TEST(RoundTrip, StepFileWithoutALaterFieldReadsAsNotComputed) {
+  TempDir tmp;
+  auto rec = sample_record(0);
+  rec.certificate.free_force_ratio = 0.25;
+  auto led = Ledger::create(tmp / "o.ledger", "{}", Provenance::current(1), synthetic_checkpoint(30, 5), rec);
+  auto rec1 = sample_record(1);
+  rec1.certificate.free_force_ratio = 0.5;
+  led.append(synthetic_checkpoint(29, 5, 1), rec1);
+  EXPECT_EQ(led.read_record(1).certificate.free_force_ratio, 0.5);
+  const auto written = led.read_record(1);
+  const auto p = tmp / "o.ledger/steps/000001.h5";
+  {
+    const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t g = H5Gopen2(f, "record", H5P_DEFAULT);
+    ASSERT_GE(g, 0);
+    ASSERT_GE(H5Adelete(g, "free_force_ratio"), 0);
+    H5Gclose(g);
+    H5Fclose(f);
+  }
+  {  // clear the old seal (seal::write refuses to overwrite one), then reseal
+    std::fstream io(p, std::ios::in | std::ios::out | std::ios::binary);
+    const std::vector<char> zeros(seal::kStepUserblock, 0);
+    io.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
+  }
+  seal::write(p, "step", seal::kStepUserblock, {});
+  const auto old = Ledger::open(tmp / "o.ledger").read_record(1);
+  EXPECT_TRUE(std::isnan(old.certificate.free_force_ratio));
+  auto expect = written;
+  expect.certificate.free_force_ratio = kNotComputed;
+  EXPECT_EQ(first_record_difference(old, expect, true), "");
+  EXPECT_EQ(Ledger::open(tmp / "o.ledger").read_record(0).certificate.free_force_ratio, 0.25);
 }
 
 }  // namespace

@@ -85,6 +85,21 @@ TEST(Rest, TwoContactSpinIsAZeroModeAndCountsAsFree) {
   EXPECT_LT(rel_err(by2.kinetic_ratio, spin_ratio / 2), 1e-3);
   EXPECT_TRUE(by3.check(core::StabilityThresholds{}));
   EXPECT_FALSE(by2.check(core::StabilityThresholds{}));
+
+  // A sphere released in the air (no walls near it) is free and falls: its
+  // net force is its weight, so the free-grain force bound (0.1) fails the
+  // certificate that the kinetic mean, blind to free grains, would pass.
+  Scene open_sc = sc;
+  open_sc.walls = {Wall::floor(0.0)};
+  GrainSpec falling;
+  falling.position = {0, 0, 0.05};
+  Engine en3(open_sc, {corner, falling});
+  en3.step(static_cast<std::int64_t>(std::llround(kRestTime / en3.dt())));
+  const core::StabilityCertificate c3 = en3.stability(3);
+  EXPECT_EQ(c3.free_grains, 2);
+  report("falling grain |F_net| / (m g)", 1.0, c3.free_force_ratio);
+  EXPECT_LT(rel_err(c3.free_force_ratio, 1.0), 1e-12);
+  EXPECT_FALSE(c3.check(core::StabilityThresholds{}));
 }
 
 /// Grains in the small pile: a few layers of 5 in a 4-diameter cylinder.
