@@ -258,7 +258,7 @@ std::vector<Field> config_fields(Config& c) {
                     number("free_force_ratio", c.stability.free_force_ratio,
                            "max |F_net| / (m g) over free grains (fewer than constrained_contacts)", 0, kInf),
                     integer("constrained_contacts", c.stability.constrained_contacts,
-                            "force-bearing contacts that make a grain count in kinetic_ratio", 1, 1000),
+                            "force-bearing contacts that make a grain constrained (kinetic_ratio, max_force_ratio)", 1, 1000),
                 };
               }),
       section("preparation", "sedimentation into the container (step 0)",
