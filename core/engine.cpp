@@ -686,7 +686,7 @@ std::vector<ContactRecord> Engine::contacts() const {
   return out;
 }
 
-StabilityCertificate Engine::stability(int constrained_contacts) const {
+StabilityCertificate Engine::stability(const StabilityThresholds& t) const {
   StabilityCertificate c;
   const GrainState& s = state_;
   const std::size_t n = s.size();
@@ -722,7 +722,7 @@ StabilityCertificate Engine::stability(int constrained_contacts) const {
     const double ratio = e / (s.mass[k] * g * s.radius[k]);
     ke_all += ratio;
     const double f = norm(s.force[k]);
-    if (z[k] >= constrained_contacts) {
+    if (z[k] >= t.constrained_contacts) {
       ke_con += ratio;
       ++ncon;
       c.max_force_ratio = std::max(c.max_force_ratio, f / (s.mass[k] * g));
@@ -747,7 +747,7 @@ StabilityCertificate Engine::stability(int constrained_contacts) const {
     c.unbalanced_torque = (tnet / dn) / (mean_fc * rsum / dn);
     c.sliding_fraction = static_cast<double>(nslide) / static_cast<double>(nc);
   }
-  c.passed = c.check(StabilityThresholds{});
+  c.passed = c.check(t);
   return c;
 }
 

@@ -120,10 +120,11 @@ class Engine {
   /// Remove the grain with this id (its contacts and springs go with it).
   void remove_grain(GrainId id);
 
-  /// The stability certificate from the current forces; a grain with fewer
-  /// than `constrained_contacts` force-bearing contacts is left out of the
-  /// kinetic ratio and counted as free (see StabilityThresholds).
-  StabilityCertificate stability(int constrained_contacts = StabilityThresholds{}.constrained_contacts) const;
+  /// The stability certificate from the current forces, `passed` judged by
+  /// `t`. A grain with fewer than `t.constrained_contacts` force-bearing
+  /// contacts is free: left out of the kinetic ratio and held to
+  /// `t.free_force_ratio` instead of `t.max_force_ratio`.
+  StabilityCertificate stability(const StabilityThresholds& t = {}) const;
   /// Monitoring values (energies, counts).
   EngineDiagnostics diagnostics() const;
   /// Force-bearing contacts in canonical order (pairs by (i, j), then walls by (i, wall)).

@@ -33,7 +33,7 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
   const std::int64_t longest = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(schedule.max_interval / dt)));
   std::int64_t chunk = std::clamp<std::int64_t>(schedule.first_check, 1, longest);
   // A removal that unloaded nothing (a rattler) leaves a certified state: no step needed.
-  out.certificate = engine.stability(thresholds.constrained_contacts);
+  out.certificate = engine.stability(thresholds);
   if (out.certificate.check(thresholds)) {
     out.passed = true;
     out.certificate.passed = true;
@@ -45,7 +45,7 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
       break;
     }
     advance(std::min(chunk, max_steps - out.steps));
-    out.certificate = engine.stability(thresholds.constrained_contacts);
+    out.certificate = engine.stability(thresholds);
     if (progress) progress(engine, out.certificate);
     if (out.certificate.check(thresholds)) {
       out.passed = true;

@@ -511,7 +511,7 @@ std::vector<std::uint8_t> read_table(hid_t loc, const std::string& name, hid_t t
   Handle t = check(H5Dget_type(d.get()), K::Datatype, obj, "datatype");
   if (H5Tequal(t.get(), type) <= 0) {
     H5Eclear2(H5E_DEFAULT);
-    throw Failure(obj, "table columns differ from this build's");  // = detail::kIndexColumnsDiffer
+    throw Failure(obj, kTableColumnsDiffer);
   }
   Handle s = check(H5Dget_space(d.get()), K::Dataspace, obj, "dataspace");
   if (H5Sget_simple_extent_ndims(s.get()) != 1) throw Failure(obj, "table is not 1-D");

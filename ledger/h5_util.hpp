@@ -87,6 +87,9 @@ Handle create_group(hid_t loc, const std::string& name);
 Handle open_group(hid_t loc, const std::string& path);
 /// True when every component of `path` exists (no error when one is missing).
 bool exists(hid_t loc, const std::string& path);
+/// What read_table reports when a table's compound type is not the expected
+/// one (for index.h5: written by a build with other record fields).
+inline constexpr const char* kTableColumnsDiffer = "table columns differ from this build's";
 /// True when `loc` carries an attribute of this name.
 bool attr_exists(hid_t loc, const std::string& name);
 /// A hard link `name` under `loc` to the object at absolute `target`.

@@ -12,10 +12,6 @@
 
 namespace jamlab::ledger::detail {
 
-/// The reason read_index gives for an index whose columns are another build's
-/// record fields (an older or newer build; derived data, not damage).
-inline constexpr const char* kIndexColumnsDiffer = "table columns differ from this build's";
-
 /// Write the index for `records` (step k at position k) to `p` (a .tmp path), sealed and fsynced.
 void write_index(const std::filesystem::path& p, const std::string& ledger_id, const std::vector<StepRecord>& records);
 

@@ -4,6 +4,7 @@
 #include "ledger/file_error.hpp"
 #include "ledger/file_seal.hpp"
 #include "ledger/fs_util.hpp"
+#include "ledger/h5_util.hpp"
 #include "ledger/index.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger/ledger_impl.hpp"
@@ -129,7 +130,7 @@ std::vector<Problem> Ledger::verify() const {
       // An index written by a build with other record fields is not damage:
       // it is derived, reading falls back to the step files, and the next
       // commit rewrites it with this build's columns.
-      if (e.reason() != detail::kIndexColumnsDiffer) add(-1, "index.h5", e.field(), e.reason());
+      if (e.reason() != h5::kTableColumnsDiffer) add(-1, "index.h5", e.field(), e.reason());
     } catch (const Error& e) {
       add(-1, "index.h5", "file", e.what());
     }

@@ -75,7 +75,9 @@ TEST(Rest, TwoContactSpinIsAZeroModeAndCountsAsFree) {
   EXPECT_LT(rel_err(g.angular_velocity[0].x, kSpin), 1e-9);
   // ½ I ω² / (m g R) = 0.2 R ω² / g for a solid sphere.
   const double spin_ratio = 0.2 * kRadius * kSpin * kSpin / kG;
-  const core::StabilityCertificate by3 = en.stability(3), by2 = en.stability(2);
+  core::StabilityThresholds rule2;
+  rule2.constrained_contacts = 2;
+  const core::StabilityCertificate by3 = en.stability(), by2 = en.stability(rule2);
   report("free grain kinetic ratio (3-contact rule)", spin_ratio, by3.free_kinetic_ratio);
   EXPECT_EQ(by3.free_grains, 1);
   EXPECT_LT(rel_err(by3.free_kinetic_ratio, spin_ratio), 1e-6);
@@ -95,7 +97,7 @@ TEST(Rest, TwoContactSpinIsAZeroModeAndCountsAsFree) {
   falling.position = {0, 0, 0.05};
   Engine en3(open_sc, {corner, falling});
   en3.step(static_cast<std::int64_t>(std::llround(kRestTime / en3.dt())));
-  const core::StabilityCertificate c3 = en3.stability(3);
+  const core::StabilityCertificate c3 = en3.stability();
   EXPECT_EQ(c3.free_grains, 2);
   report("falling grain |F_net| / (m g)", 1.0, c3.free_force_ratio);
   EXPECT_LT(rel_err(c3.free_force_ratio, 1.0), 1e-12);
