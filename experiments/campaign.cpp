@@ -123,6 +123,7 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   spec.box_y = c.container.size_y;
   spec.lattice_gap = c.preparation.lattice_gap;
   spec.jitter = c.preparation.jitter;
+  spec.staggered = c.preparation.lattice == "staggered";
   spec.seed = c.seed;
   core::Engine prep(scene_for(c, c.preparation.medium), insertion_lattice(spec));
   RelaxSchedule sched;

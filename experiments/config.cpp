@@ -267,6 +267,10 @@ std::vector<Field> config_fields(Config& c) {
                 v.push_back(number("lattice_gap", c.preparation.lattice_gap,
                                    "insertion lattice spacing = 2R (1 + gap)", 0, kInf, true));
                 v.push_back(number("jitter", c.preparation.jitter, "random offset / gap, per axis", 0, 1));
+                v.push_back(choice("lattice", c.preparation.lattice,
+                                   "insertion lattice: \"cubic\" or \"staggered\" (odd layers offset by half a "
+                                   "site, ~1.4x denser: a shorter column to settle from)",
+                                   {"cubic", "staggered"}));
                 v.push_back(number("max_time", c.preparation.max_time, "settling time limit [s]", 0, kInf, true));
                 v.push_back(number("check_interval", c.preparation.check_interval, "certificate check period [s]",
                                    0, kInf, true));

@@ -62,6 +62,10 @@ struct PreparationConfig {
   PhaseMedium medium{0.5, 0.0, 0.0}; ///< μ, η, ρ_f while settling
   double lattice_gap = 0.1;          ///< insertion lattice spacing = 2R (1 + gap)
   double jitter = 0.4;               ///< random offset per axis as a fraction of the gap
+  /// Insertion lattice: "cubic" (simple cubic, the default and the rule of
+  /// ledgers written before the key existed) or "staggered" (odd layers
+  /// offset by half a site, ~1.4 times denser, so a shorter settling column).
+  std::string lattice = "cubic";
   double max_time = 4.0;             ///< settling time limit [s]
   double check_interval = 0.01;      ///< certificate check period [s]
 };

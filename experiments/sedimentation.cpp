@@ -33,45 +33,70 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
   if (!(spec.lattice_gap > 0)) throw Error(ErrorKind::InvalidScene, "lattice_gap must be > 0");
   const double a = 2.0 * radius * (1.0 + spec.lattice_gap);
   const double gap = a - 2.0 * radius;
-  const double reach = spec.container_radius - radius - 0.5 * gap;  // centres stay inside
-  // One layer of sites inside the container, in a fixed (row-major) order.
-  std::vector<std::pair<double, double>> layer;
+  // Jitter within the gap so inserted grains never overlap each other or the wall.
+  const double j = spec.jitter * 0.5 * gap;
+  // Sites stay this far inside the cylinder: half a gap, or the largest
+  // radial jitter (j along x and y at once) when that is more.
+  const double reach = spec.container_radius - radius - std::max(0.5 * gap, std::sqrt(2.0) * j);
+  // One layer of sites inside the container, in a fixed (row-major) order;
+  // `shift` moves the whole layer by half a site in x and y (the odd layers
+  // of the staggered lattice).
   // A layer never needs more sites than there are grains: a container far
   // wider than the grains need is filled from the middle (memory stays
   // O(grains) however large the container).
   const auto want = static_cast<std::size_t>(spec.grains);
-  if (spec.periodic_box) {
-    // Spacing stretched to divide the box exactly, so the lattice is periodic.
-    const double fx = std::floor(spec.box_x / a), fy = std::floor(spec.box_y / a);
-    const std::int64_t mx = static_cast<std::int64_t>(std::min(fx, 1e9)), my = static_cast<std::int64_t>(std::min(fy, 1e9));
-    for (std::int64_t iy = 0; iy < my && layer.size() < want; ++iy)
-      for (std::int64_t ix = 0; ix < mx && layer.size() < want; ++ix)
-        layer.emplace_back(-0.5 * spec.box_x + (static_cast<double>(ix) + 0.5) * spec.box_x / static_cast<double>(mx),
-                           -0.5 * spec.box_y + (static_cast<double>(iy) + 0.5) * spec.box_y / static_cast<double>(my));
-  } else {
-    // Half-width of the square of candidate sites: the container's, capped
-    // at what `want` sites need (a disc of radius m a holds ~π m² sites).
-    const double cap = std::ceil(std::sqrt(static_cast<double>(want))) + 1.0;
-    const int m = static_cast<int>(std::min(std::floor(reach / a), cap));
-    for (int iy = -m; iy <= m; ++iy)
-      for (int ix = -m; ix <= m; ++ix) {
-        const double x = ix * a, y = iy * a;
-        if (x * x + y * y <= reach * reach) layer.emplace_back(x, y);
-      }
-  }
-  if (layer.empty())
+  double site_x = a;  // in-plane site spacing (stretched to divide a periodic box)
+  auto make_layer = [&](bool shift) {
+    std::vector<std::pair<double, double>> layer;
+    const double h = shift ? 0.5 : 0.0;
+    if (spec.periodic_box) {
+      // Spacing stretched to divide the box exactly, so the lattice is periodic.
+      const double fx = std::floor(spec.box_x / a), fy = std::floor(spec.box_y / a);
+      const std::int64_t mx = static_cast<std::int64_t>(std::min(fx, 1e9)), my = static_cast<std::int64_t>(std::min(fy, 1e9));
+      if (mx > 0 && my > 0) site_x = std::min(spec.box_x / static_cast<double>(mx), spec.box_y / static_cast<double>(my));
+      for (std::int64_t iy = 0; iy < my && layer.size() < want; ++iy)
+        for (std::int64_t ix = 0; ix < mx && layer.size() < want; ++ix)
+          layer.emplace_back(-0.5 * spec.box_x + (static_cast<double>(ix) + 0.5 + h) * spec.box_x / static_cast<double>(mx),
+                             -0.5 * spec.box_y + (static_cast<double>(iy) + 0.5 + h) * spec.box_y / static_cast<double>(my));
+    } else {
+      // Half-width of the square of candidate sites: the container's, capped
+      // at what `want` sites need (a disc of radius m a holds ~π m² sites).
+      const double cap = std::ceil(std::sqrt(static_cast<double>(want))) + 1.0;
+      const int m = static_cast<int>(std::min(std::floor(reach / a), cap));
+      for (int iy = -m; iy <= m; ++iy)
+        for (int ix = -m; ix <= m; ++ix) {
+          const double x = (ix + h) * a, y = (iy + h) * a;
+          if (x * x + y * y <= reach * reach) layer.emplace_back(x, y);
+        }
+    }
+    return layer;
+  };
+  const std::vector<std::pair<double, double>> even = make_layer(false);
+  const std::vector<std::pair<double, double>> odd = spec.staggered ? make_layer(true) : even;
+  if (even.empty() || odd.empty())
     throw Error(ErrorKind::InvalidScene, "the container cannot hold one layer of grains of radius " +
                                              std::to_string(radius) + " m");
+  // Layer pitch. Cubic: a. Staggered: the smallest pitch at which a site and
+  // its four neighbours in the next layer, offset by (s/2, s/2), stay 2R
+  // apart after both are jittered by up to j along every axis (per-axis
+  // separations shrink by at most 2j) — an FCC-like stacking ~1.4 times
+  // denser than cubic, so a grain settles from a lower column.
+  double pitch = a;
+  if (spec.staggered) {
+    const double dx = std::max(0.0, 0.5 * site_x - 2.0 * j);
+    pitch = std::min(a, 2.0 * j + std::sqrt(std::max(0.0, 4.0 * radius * radius - 2.0 * dx * dx)));
+  }
   const core::CounterRng rng(spec.seed, core::RngPurpose::Insertion);
   const double z0 = spec.insert_z0 > 0 ? spec.insert_z0 : radius + 0.5 * gap;
   std::vector<core::GrainSpec> out;
   out.reserve(static_cast<std::size_t>(spec.grains));
+  std::size_t level = 0, site = 0;  // layer and site of grain k
   for (std::int64_t k = 0; k < spec.grains; ++k) {
-    const auto [x, y] = layer[static_cast<std::size_t>(k) % layer.size()];
-    const double z = z0 + a * static_cast<double>(static_cast<std::size_t>(k) / layer.size());
+    const auto& layer = level % 2 == 0 ? even : odd;
+    const auto [x, y] = layer[site];
+    const double z = z0 + pitch * static_cast<double>(level);
+    if (++site == layer.size()) site = 0, ++level;
     const auto w = rng.words(0, static_cast<std::uint64_t>(k), 0);
-    // Jitter within the gap so inserted grains never overlap each other or the wall.
-    const double j = spec.jitter * 0.5 * gap;
     core::GrainSpec g;
     g.position = {x + j * (2 * core::CounterRng::to_unit(w.w[0]) - 1),
                   y + j * (2 * core::CounterRng::to_unit(w.w[1]) - 1),

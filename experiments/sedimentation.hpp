@@ -24,6 +24,9 @@ struct SedimentationSpec {
   double box_x = 0.1, box_y = 0.1;  ///< periodic box edges [m]
   double lattice_gap = 0.1;         ///< insertion lattice spacing = 2R (1 + gap)
   double jitter = 0.4;              ///< random offset per axis, as a fraction of the gap
+  /// Staggered (FCC-like) layers: odd layers shifted by half a site and the
+  /// layer pitch reduced to what keeps grains apart; false: simple cubic.
+  bool staggered = false;
   double insert_z0 = 0.0;           ///< lowest insertion height above the floor [m] (0: one radius)
   std::uint64_t seed = 1;           ///< campaign seed (insertion jitter)
   double max_time = 4.0;            ///< settling time limit [s]
@@ -39,8 +42,8 @@ struct SedimentationResult {
   bool settled = false;                   ///< certificate passed before max_time
 };
 
-/// Seeded insertion positions: a jittered simple cubic lattice inside the
-/// cylinder (or the periodic box), filled bottom-up, spaced by the bounding
+/// Seeded insertion positions: a jittered simple cubic (or staggered) lattice
+/// inside the cylinder (or the periodic box), filled bottom-up, spaced by the bounding
 /// diameter; superellipsoids get uniformly random orientations (seeded). Throws
 /// core::Error(InvalidScene) if the container cannot hold a single layer.
 std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec);

@@ -11,6 +11,7 @@ jamlab_add_gtest(jamlab_validation_tests
   rest_test.cpp
   time_step_test.cpp
   ellipsoid_test.cpp
+  insertion_test.cpp
 )
 
 # Fresh-process side of the determinism tests: prints the state hash.
