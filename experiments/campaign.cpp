@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <stdexcept>
 
 #include "analysis/contacts.hpp"
@@ -106,9 +108,24 @@ ledger::NarrowPhaseSummary narrow_phase_summary(core::Engine& e, const core::Nar
 }
 }  // namespace
 
-std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
-                                      const ProgressFn& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+/// Add the narrow-phase counts of `more` to `into` (failures kept sorted, each once, at most 64).
+void accumulate(ledger::NarrowPhaseSummary& into, ledger::NarrowPhaseSummary more) {
+  if (!more.present) return;
+  into.present = true;
+  into.calls += more.calls;
+  into.warm_rejected += more.warm_rejected;
+  into.fallbacks += more.fallbacks;
+  into.failures += more.failures;
+  auto& f = into.failed_contacts;
+  f.insert(f.end(), more.failed_contacts.begin(), more.failed_contacts.end());
+  auto key = [](const core::ContactFailure& x) { return std::tuple(x.a, x.with_wall, x.b, x.wall); };
+  std::sort(f.begin(), f.end(), [&](const auto& x, const auto& y) { return key(x) < key(y); });
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  if (f.size() > 64) f.resize(64);
+}
+
+SedimentationSpec sedimentation_spec(const Config& c) {
   SedimentationSpec spec;
   spec.grains = c.grains.count;
   spec.radius = c.grains.radius;
@@ -125,15 +142,45 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   spec.jitter = c.preparation.jitter;
   spec.staggered = c.preparation.lattice == "staggered";
   spec.seed = c.seed;
-  core::Engine prep(scene_for(c, c.preparation.medium), insertion_lattice(spec));
+  return spec;
+}
+}  // namespace
+
+std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
+                                      const ProgressFn& progress, const PreparationCheckpoints* checkpoints) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ledger::PreparationPoint* restart = checkpoints ? checkpoints->restart : nullptr;
+  const core::Scene scene = scene_for(c, c.preparation.medium);
+  core::Engine prep = restart ? core::Engine(scene, restart->state) : core::Engine(scene, insertion_lattice(sedimentation_spec(c)));
+  // Counts before the first step of this run (a restored engine's own
+  // construction is not part of the preparation), and those of earlier runs.
+  core::NarrowPhaseCounters counted = prep.shaped() ? prep.narrow_phase_counters() : core::NarrowPhaseCounters{};
+  if (prep.shaped()) prep.take_narrow_phase_failures();
+  ledger::NarrowPhaseSummary narrow = restart ? restart->narrow_phase : ledger::NarrowPhaseSummary{};
+  const double earlier_wall = restart ? restart->wall_time : 0.0;
+  auto take_narrow = [&] {
+    accumulate(narrow, narrow_phase_summary(prep, counted));
+    if (prep.shaped()) counted = prep.narrow_phase_counters();
+  };
+  const bool saving = checkpoints && checkpoints->save && checkpoints->every > 0;
+  auto last_save = t0;
+  auto save = [&] {
+    take_narrow();
+    checkpoints->save({prep.checkpoint(), earlier_wall + seconds_since(t0), narrow});
+    last_save = std::chrono::steady_clock::now();
+  };
   RelaxSchedule sched;
   sched.max_time = c.preparation.max_time;
   sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.dt()));
   sched.max_interval = c.preparation.check_interval;
+  sched.start_steps = restart ? restart->state.step : 0;
   const RelaxOutcome out = relax(prep, thresholds(c), sched, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
     if (progress) progress(preparation_progress(e, cert));
+    if (saving && seconds_since(last_save) >= checkpoints->every) save();
   });
   result.interrupted = out.interrupted;
+  // Stopped between checks, so the state is on the schedule: a restart from it continues exactly.
+  if (out.interrupted && saving && checkpoints->on_interrupt) save();
   // Step 0 continues in the campaign scene (the paper: μ = 1000, η = 0).
   auto engine = std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), prep.checkpoint());
   const StateMeasures m = measure(prep, c);
@@ -143,12 +190,13 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   r.phi_after = m.phi;
   r.mean_z = m.mean_z;
   record_orientation(m, r);
-  result.observables.narrow_phase = narrow_phase_summary(prep, core::NarrowPhaseCounters{});
+  take_narrow();
+  result.observables.narrow_phase = narrow;
   r.relaxation_steps = out.steps;
   r.simulated_time = out.time;
   r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
   r.rng = {c.seed, static_cast<std::uint64_t>(core::RngPurpose::Insertion)};
-  r.wall_time = seconds_since(t0);
+  r.wall_time = earlier_wall + seconds_since(t0);
   result.observables.contact_number = m.z;
   return engine;
 }

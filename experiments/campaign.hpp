@@ -14,6 +14,7 @@
 #include "experiments/config.hpp"
 #include "experiments/relaxation.hpp"
 #include "ledger/ledger.hpp"
+#include "ledger/preparation.hpp"
 
 namespace jamlab::experiments {
 
@@ -60,11 +61,26 @@ struct StateMeasures {
 /// Measure the engine's current state as the config says.
 StateMeasures measure(const core::Engine& e, const Config& c);
 
+/// Checkpoints of a preparation in progress (ledger/preparation.hpp).
+struct PreparationCheckpoints {
+  /// Continue from this point instead of inserting afresh (null: fresh).
+  const ledger::PreparationPoint* restart = nullptr;
+  /// Wall seconds between saves, taken at certificate checks (0: never).
+  double every = 0;
+  /// Save on an interruption (SIGINT/SIGTERM) too, when `every` > 0.
+  bool on_interrupt = true;
+  /// Writes one point (empty: no saves).
+  std::function<void(const ledger::PreparationPoint&)> save;
+};
+
 /// Preparation: seeded insertion and sedimentation with the preparation
 /// medium. Returns an engine in the *campaign* scene holding the step-0 state,
-/// and fills `result` with step 0's record.
+/// and fills `result` with step 0's record. With `checkpoints`, saves points
+/// as it goes and may start from one; the result is bit-for-bit that of an
+/// uninterrupted preparation. `result.record.simulated_time` and
+/// `relaxation_steps` count the whole preparation, `wall_time` all its runs.
 std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
-                                      const ProgressFn& progress);
+                                      const ProgressFn& progress, const PreparationCheckpoints* checkpoints = nullptr);
 
 /// Removal step k (k >= 1) on an engine holding the state of step k - 1:
 /// choose, remove, relax, measure. Throws core::Error or std::runtime_error

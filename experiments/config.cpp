@@ -274,6 +274,10 @@ std::vector<Field> config_fields(Config& c) {
                 v.push_back(number("max_time", c.preparation.max_time, "settling time limit [s]", 0, kInf, true));
                 v.push_back(number("check_interval", c.preparation.check_interval, "certificate check period [s]",
                                    0, kInf, true));
+                v.push_back(number("checkpoint_every", c.preparation.checkpoint_every,
+                                   "wall seconds between checkpoints of the preparation in <ledger>.preparing/ "
+                                   "(`jamlab resume` continues from the last; 0: none)",
+                                   0, kInf));
                 return v;
               }),
       section("campaign", "removal campaign (steps 1..removals)",

@@ -68,6 +68,10 @@ struct PreparationConfig {
   std::string lattice = "cubic";
   double max_time = 4.0;             ///< settling time limit [s]
   double check_interval = 0.01;      ///< certificate check period [s]
+  /// Wall seconds between checkpoints of a preparation in progress, saved in
+  /// `<ledger>.preparing/` so `jamlab resume` can continue it (0: none; an
+  /// interrupted preparation is then lost). Does not change any result.
+  double checkpoint_every = 600.0;
 };
 
 /// Which grain a removal takes.

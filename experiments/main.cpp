@@ -27,6 +27,7 @@
 #include "experiments/sedimentation.hpp"
 #include "experiments/sidecar.hpp"
 #include "ledger/ledger.hpp"
+#include "ledger/preparation.hpp"
 #include "ledger/state_hash.hpp"
 
 namespace {
@@ -76,6 +77,38 @@ int campaign_loop(ledger::Ledger& led, const Config& c, bool quiet) {
   return kOk;
 }
 
+/// The preparation of ledger `dir` (afresh, or from the journal's restart
+/// point), checkpointed through `journal`; then the ledger with step 0.
+ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::PreparationJournal& journal, bool quiet) {
+  cli::Reporter rep(quiet);
+  StepResult r0;
+  bool saved = false;
+  PreparationCheckpoints ck;
+  ck.restart = journal.restart() ? &*journal.restart() : nullptr;
+  ck.every = c.preparation.checkpoint_every;
+  ck.save = [&](const ledger::PreparationPoint& p) {
+    journal.save(p);
+    saved = true;
+  };
+  auto engine = prepare(c, r0, &cli::stop_flag(), [&](const Progress& p) { rep(p); }, &ck);
+  rep.finish();
+  const std::string folder = ledger::preparation_folder(dir).string();
+  if (r0.interrupted) {
+    if (saved || ck.restart)
+      throw Failure{kRunFailed, "interrupted during preparation: checkpoint in " + folder + "; `jamlab resume " + dir +
+                                    "` continues it"};
+    throw Failure{kRunFailed, "interrupted during preparation: no ledger was created"};
+  }
+  spdlog::info("prepared: phi {:.4f}, Z {:.2f}, {} steps ({:.3f} s simulated){}", r0.record.phi_after,
+               r0.record.mean_z, r0.record.relaxation_steps, r0.record.simulated_time,
+               r0.record.certificate.hit_step_limit ? " -- HIT THE TIME LIMIT: not certified stable" : "");
+  ledger::Ledger led = ledger::Ledger::create(dir, journal.config(), ledger::Provenance::current(c.threads),
+                                              engine->checkpoint(), r0.record, r0.observables, ledger_box(c));
+  // Step 0 is committed: the checkpoints have served.
+  journal.discard();
+  return led;
+}
+
 int verb_run(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
   Config c = load_config(config_path);
   if (threads > 0) c.threads = threads;
@@ -100,22 +133,32 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
       return ledger::branch(c.from->ledger, c.from->step, dir, ledger_config_json(c),
                             ledger::Provenance::current(c.threads), &key);
     }
-    cli::Reporter rep(quiet);
-    StepResult r0;
-    auto engine = prepare(c, r0, &cli::stop_flag(), [&](const Progress& p) { rep(p); });
-    rep.finish();
-    if (r0.interrupted) throw Failure{kRunFailed, "interrupted during preparation: no ledger was created"};
-    spdlog::info("prepared: phi {:.4f}, Z {:.2f}, {} steps ({:.3f} s simulated){}", r0.record.phi_after,
-                 r0.record.mean_z, r0.record.relaxation_steps, r0.record.simulated_time,
-                 r0.record.certificate.hit_step_limit ? " -- HIT THE TIME LIMIT: not certified stable" : "");
-    return ledger::Ledger::create(dir, ledger_config_json(c), ledger::Provenance::current(c.threads),
-                                  engine->checkpoint(), r0.record, r0.observables, ledger_box(c));
+    ledger::PreparationJournal journal = ledger::PreparationJournal::begin(dir, ledger_config_json(c));
+    return prepare_into(dir, c, journal, quiet);
   }();
   return campaign_loop(led, c, quiet);
 }
 
 int verb_resume(const std::string& dir, int threads, bool quiet) {
+  if (!fs::exists(dir) && ledger::preparation_exists(dir)) {
+    // Killed or stopped during the preparation, after a checkpoint.
+    ledger::PreparationJournal journal = ledger::PreparationJournal::resume(dir);
+    if (!journal.takeover_note().empty()) spdlog::info("{}", journal.takeover_note());
+    Config c = parse_stored_config(journal.config());
+    if (threads > 0) c.threads = threads;
+    const auto& p = *journal.restart();
+    spdlog::info("resuming the preparation of {} at t = {:.4f} s ({} steps, {:.0f} s of wall time so far)", dir,
+                 p.state.time, p.state.step, p.wall_time);
+    ledger::Ledger led = prepare_into(dir, c, journal, quiet);
+    return campaign_loop(led, c, quiet);
+  }
   ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Write);
+  if (ledger::preparation_exists(dir)) {
+    // Left by a run that committed step 0 and died before removing it.
+    std::error_code ec;
+    fs::remove_all(ledger::preparation_folder(dir), ec);
+    spdlog::info("removed {}: step 0 of {} is committed", ledger::preparation_folder(dir).string(), dir);
+  }
   for (const auto& n : led.notes()) spdlog::info("{}", n);
   const Config c = config_of(led, threads);
   if (led.steps() > c.campaign.removals) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace jamlab::experiments {
 
@@ -32,12 +34,25 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
   const std::int64_t max_steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(schedule.max_time / dt)));
   const std::int64_t longest = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(schedule.max_interval / dt)));
   std::int64_t chunk = std::clamp<std::int64_t>(schedule.first_check, 1, longest);
-  // A removal that unloaded nothing (a rattler) leaves a certified state: no step needed.
-  out.certificate = engine.stability(thresholds);
-  if (out.certificate.check(thresholds)) {
-    out.passed = true;
-    out.certificate.passed = true;
-    return out;
+  if (schedule.start_steps > 0) {
+    // Continue a relaxation that stopped after a check (it did not pass, or
+    // there would be nothing to continue): walk the schedule to that check.
+    while (out.steps < schedule.start_steps && out.steps < max_steps) {
+      out.steps += std::min(chunk, max_steps - out.steps);
+      chunk = std::min(2 * chunk, longest);
+    }
+    if (out.steps != schedule.start_steps)
+      throw std::invalid_argument("relaxation restart at step " + std::to_string(schedule.start_steps) +
+                                  " does not fall on a certificate check");
+    out.certificate = engine.stability(thresholds);  // that check's (a pure function of the state)
+  } else {
+    // A removal that unloaded nothing (a rattler) leaves a certified state: no step needed.
+    out.certificate = engine.stability(thresholds);
+    if (out.certificate.check(thresholds)) {
+      out.passed = true;
+      out.certificate.passed = true;
+      return out;
+    }
   }
   while (out.steps < max_steps) {
     if (stop && stop->load()) {

@@ -14,6 +14,10 @@ struct RelaxSchedule {
   double max_time = 1.0;            ///< simulated time limit [s]
   std::int64_t first_check = 50;    ///< steps before the first check
   double max_interval = 0.002;      ///< the check period doubles from first_check up to this [s]
+  /// Steps this relaxation already took before a restart (a preparation
+  /// continued from its checkpoint). Must fall on a check of the schedule;
+  /// the checks then go on exactly as in the uninterrupted run. 0: a fresh start.
+  std::int64_t start_steps = 0;
 };
 
 /// Record the state every `every` steps of a relaxation (replay --frames).

@@ -28,6 +28,7 @@ add_library(jamlab_ledger
   xdmf.cpp
   ledger.cpp
   ledger_open.cpp
+  preparation.cpp
   ledger_verify.cpp
   ledger_branch.cpp
   testing_hooks.cpp

@@ -137,6 +137,9 @@ detail::StepMeta meta_of(const detail::LedgerInfo& info) {
   return m;
 }
 
+}  // namespace
+
+namespace detail {
 /// Remove sibling build folders "NAME.tmp-PID" of dead creators.
 void remove_stale_build_folders(const stdfs::path& parent, const std::string& name) {
   std::error_code ec;
@@ -150,7 +153,7 @@ void remove_stale_build_folders(const stdfs::path& parent, const std::string& na
     stdfs::remove_all(e.path(), ec);
   }
 }
-}  // namespace
+}  // namespace detail
 
 // ---- Ledger -------------------------------------------------------------------
 
@@ -176,7 +179,7 @@ Ledger Ledger::create(const std::filesystem::path& dir_in, const std::string& co
   if (!stdfs::is_directory(parent, ec))
     throw Error(ErrorKind::Usage, "cannot create ledger " + target.string() + ": folder " + parent.string() +
                                       " does not exist");
-  remove_stale_build_folders(parent, target.filename().string());
+  detail::remove_stale_build_folders(parent, target.filename().string());
   // Build everything in a sibling folder and rename it into place: the
   // rename commits step 0 and ledger.h5 together.
   const stdfs::path build = parent / (target.filename().string() + ".tmp-" + std::to_string(::getpid()));

@@ -41,6 +41,9 @@ StepRecord fill_record(StepRecord rec, const core::Checkpoint& cp, std::int64_t 
 StepRecord summary_of(const StepRecord& rec);
 /// Canonical JSON (sorted keys, no whitespace); throws Error(Usage) for invalid JSON.
 std::string canonical_json(const std::string& text);
+
+/// Remove sibling build folders "NAME.tmp-PID" (in `parent`) of creators that are no longer alive.
+void remove_stale_build_folders(const std::filesystem::path& parent, const std::string& name);
 }  // namespace detail
 
 }  // namespace jamlab::ledger

@@ -13,9 +13,11 @@
 # Each scene writes DIR/SCENE.ledger (default DIR: runs/, git-ignored) and a log
 # beside it. A ledger that already exists is resumed, not restarted, so the
 # command can be repeated after an interruption (SIGINT/SIGTERM leave the
-# ledger at its last commit). At the end the script prints the rows that
-# docs/benchmarks.md records: phi at steps 0, 100, 200, 300, 350 (spheres) or
-# every 100 (ellipsoids), and the summed wall time.
+# ledger at its last commit; a preparation continues from its last checkpoint
+# in DIR/SCENE.ledger.preparing, saved every 10 min and on SIGINT/SIGTERM).
+# At the end the script prints the rows that docs/benchmarks.md records: phi
+# at steps 0, 100, 200, 300, 350 (spheres) or every 100 (ellipsoids), and the
+# summed wall time.
 #
 # Cost on the 2-core machine of docs/benchmarks.md: spheres about 2 h with
 # 2 threads; the ellipsoid preparations 0.5-2 h (dense) and several hours
@@ -23,7 +25,7 @@
 # Exit codes: 0 ok, 1 a run failed, 2 bad usage.
 set -euo pipefail
 
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 scene=${1:-}
@@ -102,7 +104,7 @@ json.dump(c, open(sys.argv[2], "w"), indent=1)
 fi
 export OMP_WAIT_POLICY=PASSIVE
 set +e
-if [[ -d "$ledger" ]]; then
+if [[ -d "$ledger" || -d "$ledger.preparing" ]]; then
   "$bin" resume "$ledger" --threads "$threads" 2>&1 | tee -a "$log"
 else
   "$bin" run "$config" --ledger "$ledger" --threads "$threads" 2>&1 | tee -a "$log"

@@ -165,10 +165,12 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
     EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "SIGTERM then resume";
   }
 
-  // SIGINT during the preparation: exit 1 and no ledger at all (or, if the
-  // preparation beat the signal, a committed prefix).
+  // SIGINT during the preparation: exit 1, no ledger, and a checkpoint of
+  // the preparation that `resume` continues (or, if the preparation beat the
+  // signal, a committed prefix).
   {
     const fs::path dir = tmp / "int.ledger";
+    const fs::path saved = fs::path(dir.string() + ".preparing");
     Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
     // Half-way through the preparation; 0.25 s at least lets the child
     // install its signal handlers first.
@@ -179,10 +181,16 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
     ASSERT_TRUE(r.exited) << "SIGINT: " << r.describe();
     if (!fs::exists(dir)) {
       EXPECT_EQ(r.code, 1) << r.describe();
-      EXPECT_NE(r.err.find("no ledger was created"), std::string::npos) << r.describe();
+      EXPECT_NE(r.err.find("jamlab resume"), std::string::npos) << r.describe();
       EXPECT_EQ(line_count(r.err), 1u) << r.describe();
+      ASSERT_TRUE(fs::is_directory(saved)) << r.describe();
+      // `run` again is refused: the checkpoint would be lost.
       const ChildResult again = run_jamlab({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
-      ASSERT_TRUE(again.exited && again.code == 0) << again.describe();
+      EXPECT_TRUE(again.exited && again.code == 2) << again.describe();
+      EXPECT_EQ(line_count(again.err), 1u) << again.describe();
+      const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
+      ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
+      EXPECT_FALSE(fs::exists(saved));
     } else {
       std::cout << "SIGINT came after the preparation (ledger " << (had_ledger ? "already there" : "appeared")
                 << ")\n";
@@ -193,6 +201,58 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
     }
     EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "SIGINT then resume";
   }
+}
+
+// A preparation checkpointed at every certificate check (checkpoint_every
+// ~0), killed with SIGKILL at random instants of the preparation and
+// resumed, each time from its last checkpoint, ends with the table of the
+// uninterrupted run: the same step 0 (state hash, steps, phi) and the same
+// campaign after it.
+TEST(Resume, SigkillDuringACheckpointedPreparationResumesFromTheCheckpoint) {
+  TempDir tmp("resume-prep");
+  nlohmann::json c = nlohmann::json::parse(resume_config());
+  c["preparation"]["checkpoint_every"] = 1e-9;
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, c.dump(2));
+  const Reference ref = run_reference(cfg, tmp / "reference.ledger", tmp.path());
+  ASSERT_EQ(ref.table.size(), 6u);
+  ASSERT_GT(ref.preparation, 0.05);
+  XorShift rng(0xC0FFEE'0005ull);
+  int from_checkpoint = 0;
+  for (int t = 0; t < 3; ++t) {
+    const fs::path dir = tmp / ("trial-" + std::to_string(t) + ".ledger");
+    const fs::path saved = fs::path(dir.string() + ".preparing");
+    // Kill once in the preparation, then kill the first resume too in odd
+    // trials: a checkpoint restarts from a restarted preparation as well.
+    std::vector<std::string> args = {"run", cfg.string(), "--ledger", dir.string(), "-q"};
+    for (int kill = 0; kill < 1 + t % 2; ++kill) {
+      Child ch(args, tmp.path());
+      const double delay = 0.1 + 0.8 * ref.preparation * rng.unit();
+      if (ch.sleep_while_running(delay)) ch.send(SIGKILL);
+      const ChildResult r = ch.wait(60);
+      ASSERT_FALSE(r.timed_out) << r.describe();
+      std::cout << "trial " << t << ": " << args[0] << " killed after " << delay << " s; checkpoint "
+                << (fs::exists(saved) ? "present" : "absent") << "\n";
+      if (fs::exists(dir)) break;  // the preparation beat the kill
+      if (fs::exists(saved)) args = {"resume", dir.string(), "-q"};
+    }
+    if (!fs::exists(dir)) {
+      if (fs::exists(saved)) ++from_checkpoint;
+      const ChildResult r = run_jamlab(args, tmp.path(), 120);
+      ASSERT_TRUE(r.exited && r.code == 0) << args[0] << ": " << r.describe();
+    } else {
+      const ChildResult r = run_jamlab({"resume", dir.string(), "-q"}, tmp.path(), 120);
+      ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
+    }
+    EXPECT_FALSE(fs::exists(saved)) << "the checkpoint folder outlived step 0";
+    EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "trial " << t;
+    const ChildResult v = run_jamlab({"verify", dir.string()}, tmp.path(), 60);
+    EXPECT_TRUE(v.exited && v.code == 0) << v.describe();
+  }
+  // A kill can land before the first save (or after step 0), but with kills
+  // 0.1 s or more into a preparation checkpointed every 0.01 s of simulated
+  // time, most trials continue from a checkpoint.
+  EXPECT_GE(from_checkpoint, 1) << "no trial resumed from a checkpoint";
 }
 
 }  // namespace
