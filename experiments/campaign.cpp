@@ -52,7 +52,10 @@ std::string ledger_config_json(const Config& c_in) {
   Config c = c_in;
   c.threads = 0;
   auto j = nlohmann::json::parse(to_json(c));
+  // Run control that changes no result stays out of the stored config (and
+  // so out of every step hash): the thread count, the checkpoint period.
   j.erase("threads");
+  j["preparation"].erase("checkpoint_every");
   return j.dump();
 }
 
@@ -174,9 +177,13 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.dt()));
   sched.max_interval = c.preparation.check_interval;
   sched.start_steps = restart ? restart->state.step : 0;
+  const std::int64_t max_steps = max_relax_steps(sched, prep.dt());
   const RelaxOutcome out = relax(prep, thresholds(c), sched, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
     if (progress) progress(preparation_progress(e, cert));
-    if (saving && seconds_since(last_save) >= checkpoints->every) save();
+    // Only at a check that failed before the limit: the restart then steps
+    // on, exactly as the uninterrupted run does (a passing or final check
+    // ends the preparation; its result is the ledger's step 0, not a checkpoint).
+    if (saving && !cert.check(thresholds(c)) && e.step_count() < max_steps && seconds_since(last_save) >= checkpoints->every) save();
   });
   result.interrupted = out.interrupted;
   // Stopped between checks, so the state is on the schedule: a restart from it continues exactly.

@@ -43,7 +43,8 @@ struct StepResult {
 };
 
 /// The resolved config as stored in a ledger: canonical JSON without the
-/// thread count (threads change no bit of the result; they are provenance).
+/// thread count and preparation.checkpoint_every (they change no bit of the
+/// result; threads are provenance).
 std::string ledger_config_json(const Config& c);
 
 /// The simulation box a ledger records for the config (H5MD box, XDMF export,

@@ -77,6 +77,19 @@ int campaign_loop(ledger::Ledger& led, const Config& c, bool quiet) {
   return kOk;
 }
 
+/// Run control kept beside a preparation's checkpoints (not in the ledger's
+/// config): the checkpoint period.
+std::string run_info_json(const Config& c) {
+  return nlohmann::json{{"checkpoint_every", c.preparation.checkpoint_every}}.dump();
+}
+
+/// Restore what run_info_json kept (keys it does not know are ignored).
+void apply_run_info(const std::string& text, Config& c) {
+  const auto j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_object() && j.contains("checkpoint_every") && j["checkpoint_every"].is_number())
+    c.preparation.checkpoint_every = j["checkpoint_every"].get<double>();
+}
+
 /// The preparation of ledger `dir` (afresh, or from the journal's restart
 /// point), checkpointed through `journal`; then the ledger with step 0.
 ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::PreparationJournal& journal, bool quiet) {
@@ -105,7 +118,7 @@ ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::Pre
   ledger::Ledger led = ledger::Ledger::create(dir, journal.config(), ledger::Provenance::current(c.threads),
                                               engine->checkpoint(), r0.record, r0.observables, ledger_box(c));
   // Step 0 is committed: the checkpoints have served.
-  journal.discard();
+  if (const std::string why = journal.discard(); !why.empty()) spdlog::warn("{}", why);
   return led;
 }
 
@@ -133,18 +146,27 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
       return ledger::branch(c.from->ledger, c.from->step, dir, ledger_config_json(c),
                             ledger::Provenance::current(c.threads), &key);
     }
-    ledger::PreparationJournal journal = ledger::PreparationJournal::begin(dir, ledger_config_json(c));
+    ledger::PreparationJournal journal =
+        ledger::PreparationJournal::begin(dir, ledger_config_json(c), run_info_json(c));
     return prepare_into(dir, c, journal, quiet);
   }();
   return campaign_loop(led, c, quiet);
 }
 
 int verb_resume(const std::string& dir, int threads, bool quiet) {
-  if (!fs::exists(dir) && ledger::preparation_exists(dir)) {
+  std::error_code ec;
+  const bool no_ledger = !fs::exists(dir, ec) || (fs::is_directory(dir, ec) && fs::is_empty(dir, ec));
+  if (no_ledger && ledger::preparation_exists(dir)) {
     // Killed or stopped during the preparation, after a checkpoint.
     ledger::PreparationJournal journal = ledger::PreparationJournal::resume(dir);
     if (!journal.takeover_note().empty()) spdlog::info("{}", journal.takeover_note());
+    const std::string here = ledger::checkpoint_build_line();
+    if (!journal.checkpoint_build().empty() && journal.checkpoint_build() != here)
+      spdlog::warn("the checkpoint was written by another build ({}); this one is {}: step 0 will be recorded as "
+                   "this build's but is not reproducible by either alone",
+                   journal.checkpoint_build(), here);
     Config c = parse_stored_config(journal.config());
+    apply_run_info(journal.run_info(), c);
     if (threads > 0) c.threads = threads;
     const auto& p = *journal.restart();
     spdlog::info("resuming the preparation of {} at t = {:.4f} s ({} steps, {:.0f} s of wall time so far)", dir,
@@ -155,9 +177,12 @@ int verb_resume(const std::string& dir, int threads, bool quiet) {
   ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Write);
   if (ledger::preparation_exists(dir)) {
     // Left by a run that committed step 0 and died before removing it.
-    std::error_code ec;
     fs::remove_all(ledger::preparation_folder(dir), ec);
-    spdlog::info("removed {}: step 0 of {} is committed", ledger::preparation_folder(dir).string(), dir);
+    if (ec)
+      spdlog::warn("cannot remove {} (step 0 of {} is committed; it is not needed): {}",
+                   ledger::preparation_folder(dir).string(), dir, ec.message());
+    else
+      spdlog::info("removed {}: step 0 of {} is committed", ledger::preparation_folder(dir).string(), dir);
   }
   for (const auto& n : led.notes()) spdlog::info("{}", n);
   const Config c = config_of(led, threads);

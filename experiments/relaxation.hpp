@@ -37,6 +37,9 @@ struct RelaxOutcome {
   bool interrupted = false;                 ///< stopped because `stop` was raised
 };
 
+/// The step limit of a relaxation: max_time / dt, rounded up (at least 1).
+std::int64_t max_relax_steps(const RelaxSchedule& schedule, double dt);
+
 /// Step `engine` until its certificate meets `thresholds`. Checks come early
 /// and then ever less often (first_check, 2x, 4x, ... up to max_interval), so a
 /// removal after which nothing moves is certified after a few dozen steps.

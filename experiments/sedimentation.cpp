@@ -63,8 +63,11 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
       // at what `want` sites need (a disc of radius m a holds ~π m² sites).
       const double cap = std::ceil(std::sqrt(static_cast<double>(want))) + 1.0;
       const int m = static_cast<int>(std::min(std::floor(reach / a), cap));
-      for (int iy = -m; iy <= m; ++iy)
-        for (int ix = -m; ix <= m; ++ix) {
+      // Shifted sites (i + 1/2) a run from -(m + 1/2) a to (m + 1/2) a: one
+      // more index below, so the layer stays centred.
+      const int lo = shift ? -m - 1 : -m;
+      for (int iy = lo; iy <= m; ++iy)
+        for (int ix = lo; ix <= m; ++ix) {
           const double x = (ix + h) * a, y = (iy + h) * a;
           if (x * x + y * y <= reach * reach) layer.emplace_back(x, y);
         }
@@ -72,19 +75,26 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
     return layer;
   };
   const std::vector<std::pair<double, double>> even = make_layer(false);
-  const std::vector<std::pair<double, double>> odd = spec.staggered ? make_layer(true) : even;
-  if (even.empty() || odd.empty())
+  std::vector<std::pair<double, double>> odd = spec.staggered ? make_layer(true) : even;
+  if (even.empty())
     throw Error(ErrorKind::InvalidScene, "the container cannot hold one layer of grains of radius " +
                                              std::to_string(radius) + " m");
+  // A cylinder too narrow for a shifted layer: stack cubic layers instead.
+  const bool stagger = spec.staggered && !odd.empty();
+  if (!stagger) odd = even;
   // Layer pitch. Cubic: a. Staggered: the smallest pitch at which a site and
   // its four neighbours in the next layer, offset by (s/2, s/2), stay 2R
   // apart after both are jittered by up to j along every axis (per-axis
   // separations shrink by at most 2j) — an FCC-like stacking ~1.4 times
   // denser than cubic, so a grain settles from a lower column.
+  // Layers two apart share sites, 2 pitch apart vertically: pitch >= R + j
+  // keeps them 2R apart too (it binds at large gaps, where the four
+  // neighbours of the next layer are far off sideways).
   double pitch = a;
-  if (spec.staggered) {
+  if (stagger) {
     const double dx = std::max(0.0, 0.5 * site_x - 2.0 * j);
-    pitch = std::min(a, 2.0 * j + std::sqrt(std::max(0.0, 4.0 * radius * radius - 2.0 * dx * dx)));
+    const double next = 2.0 * j + std::sqrt(std::max(0.0, 4.0 * radius * radius - 2.0 * dx * dx));
+    pitch = std::min(a, std::max(next, radius + j));
   }
   const core::CounterRng rng(spec.seed, core::RngPurpose::Insertion);
   const double z0 = spec.insert_z0 > 0 ? spec.insert_z0 : radius + 0.5 * gap;

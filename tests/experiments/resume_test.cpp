@@ -255,4 +255,29 @@ TEST(Resume, SigkillDuringACheckpointedPreparationResumesFromTheCheckpoint) {
   EXPECT_GE(from_checkpoint, 1) << "no trial resumed from a checkpoint";
 }
 
+// A ledger folder created empty beforehand (run accepts one): an interrupted
+// preparation into it is continued by resume like one into a missing folder,
+// and ends with the table of an uninterrupted run.
+TEST(Resume, InterruptedPreparationIntoAnEmptyFolderResumes) {
+  TempDir tmp("resume-empty");
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, resume_config());
+  const Reference ref = run_reference(cfg, tmp / "reference.ledger", tmp.path());
+  const fs::path dir = tmp / "made.ledger";
+  fs::create_directory(dir);
+  Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+  c.sleep_while_running(std::max(0.25, ref.preparation / 2));
+  c.send(SIGTERM);
+  const ChildResult r = c.wait(60);
+  ASSERT_TRUE(r.exited) << r.describe();
+  if (fs::is_empty(dir)) {
+    EXPECT_EQ(r.code, 1) << r.describe();
+    ASSERT_TRUE(fs::is_directory(fs::path(dir.string() + ".preparing"))) << r.describe();
+  }
+  const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
+  ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
+  EXPECT_EQ(table_difference(ref.table, read_table(dir)), "");
+  EXPECT_FALSE(fs::exists(fs::path(dir.string() + ".preparing")));
+}
+
 }  // namespace

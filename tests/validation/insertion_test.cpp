@@ -101,4 +101,39 @@ TEST(Insertion, StaggeredEllipsoidsInAPeriodicBoxAreDenserThanCubic) {
   EXPECT_LT(top(stag), 0.6 * top(cubic));  // the point of the staggered lattice
 }
 
+TEST(Insertion, StaggeredLayersTwoApartStayApartAtLargeGaps) {
+  // At gap 0.3 the four neighbours of the next layer allow a pitch of
+  // sqrt(4 - 2 (1.3)^2) R = 0.79 R, which would put layers two apart
+  // (same sites) 1.57 R apart: the pitch must stay >= R + j.
+  for (double gap : {0.3, 1.0, 2.2}) {
+    for (double jitter : {0.0, 0.4, 1.0}) {
+      SedimentationSpec s = spheres_in_cylinder(true);
+      s.grains = 300;
+      s.lattice_gap = gap;
+      s.jitter = jitter;
+      s.container_radius = 0.06;
+      const auto g = insertion_lattice(s);
+      // Without jitter the binding pairs touch exactly (to rounding).
+      const double touch = 2.0 * s.radius * (1.0 - 1e-12);
+      EXPECT_GE(min_pair_distance(g, s), touch) << "gap " << gap << ", jitter " << jitter;
+      SedimentationSpec b = s;
+      b.periodic_box = true;
+      b.box_x = b.box_y = 0.07;
+      EXPECT_GE(min_pair_distance(insertion_lattice(b), b), touch) << "box, gap " << gap << ", jitter " << jitter;
+    }
+  }
+}
+
+TEST(Insertion, StaggeredInACylinderTooNarrowForAShiftedLayerStacksCubicLayers) {
+  // reach = 0.0062 - 0.005 - 0.0005 = 0.0007 m: only the centre site, no
+  // shifted site (a / sqrt(2) = 0.0078 m from the axis) fits.
+  SedimentationSpec s = spheres_in_cylinder(true);
+  s.grains = 5;
+  s.container_radius = 0.0062;
+  s.jitter = 0.0;
+  const auto g = insertion_lattice(s);
+  ASSERT_EQ(g.size(), 5u);
+  for (std::size_t k = 0; k < g.size(); ++k) EXPECT_NEAR(g[k].position.z, 0.0055 + 0.011 * static_cast<double>(k), 1e-12);
+}
+
 }  // namespace
