@@ -13,6 +13,7 @@
 #include "ledger/index.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger/ledger_impl.hpp"
+#include "ledger/preparation.hpp"
 #include "ledger/step_file.hpp"
 
 namespace jamlab::ledger {
@@ -42,8 +43,14 @@ Ledger Ledger::open(const std::filesystem::path& dir_in, Mode mode) {
   h5::init();
   const stdfs::path dir = stdfs::absolute(dir_in).lexically_normal();
   std::error_code ec;
+  // A preparation that has not committed step 0 yet (running or interrupted).
+  const std::string preparing =
+      preparation_exists(dir) ? "; its preparation is under way or was interrupted (checkpoint in " +
+                                    preparation_folder(dir).string() + "; `jamlab resume " + dir.string() +
+                                    "` continues an interrupted one)"
+                              : "";
   if (!stdfs::exists(dir, ec))
-    throw Error(ErrorKind::NotALedger, "no ledger at " + dir.string() + ": it does not exist");
+    throw Error(ErrorKind::NotALedger, "no ledger at " + dir.string() + ": it does not exist" + preparing);
   if (!stdfs::is_directory(dir, ec)) {
     const bool hdf5 = h5::is_hdf5(dir);
     throw Error(ErrorKind::NotALedger, dir.string() + " is a file, not a ledger folder" +
@@ -51,7 +58,8 @@ Ledger Ledger::open(const std::filesystem::path& dir_in, Mode mode) {
   }
   const bool has_ledger_file = stdfs::exists(dir / "ledger.h5", ec);
   if (!has_ledger_file && !stdfs::is_directory(dir / "steps", ec))
-    throw Error(ErrorKind::NotALedger, dir.string() + " is not a jamlab ledger (no ledger.h5 and no steps/ folder)");
+    throw Error(ErrorKind::NotALedger,
+                dir.string() + " is not a jamlab ledger (no ledger.h5 and no steps/ folder)" + preparing);
 
   auto impl = std::make_unique<Impl>();
   impl->dir = dir;

@@ -184,6 +184,11 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
       EXPECT_NE(r.err.find("jamlab resume"), std::string::npos) << r.describe();
       EXPECT_EQ(line_count(r.err), 1u) << r.describe();
       ASSERT_TRUE(fs::is_directory(saved)) << r.describe();
+      // Reading verbs say where the preparation is, in their one line.
+      const ChildResult ins = run_jamlab({"inspect", dir.string()}, tmp.path(), 60);
+      EXPECT_TRUE(ins.exited && ins.code == 2) << ins.describe();
+      EXPECT_EQ(line_count(ins.err), 1u) << ins.describe();
+      EXPECT_NE(ins.err.find(saved.string()), std::string::npos) << ins.describe();
       // `run` again is refused: the checkpoint would be lost.
       const ChildResult again = run_jamlab({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
       EXPECT_TRUE(again.exited && again.code == 2) << again.describe();
