@@ -269,7 +269,8 @@ std::vector<Field> config_fields(Config& c) {
                 v.push_back(number("jitter", c.preparation.jitter, "random offset / gap, per axis", 0, 1));
                 v.push_back(choice("lattice", c.preparation.lattice,
                                    "insertion lattice: \"cubic\" or \"staggered\" (odd layers offset by half a "
-                                   "site, ~1.4x denser: a shorter column to settle from)",
+                                   "site, ~1.4x denser: a shorter column, but it biases loose ellipsoid "
+                                   "packings; docs/physics.md)",
                                    {"cubic", "staggered"}));
                 v.push_back(number("max_time", c.preparation.max_time, "settling time limit [s]", 0, kInf, true));
                 v.push_back(number("check_interval", c.preparation.check_interval, "certificate check period [s]",
