@@ -398,11 +398,16 @@ std::vector<ContactFailure> Engine::take_narrow_phase_failures() {
     out.push_back(c);
   }
   kernel_->clear_narrow_phase_failures();
-  // Threads find failures in any order: sort and deduplicate for a canonical list.
-  auto key = [](const ContactFailure& c) { return std::tuple(c.a, c.with_wall, c.b, c.wall); };
-  std::sort(out.begin(), out.end(), [&](const ContactFailure& x, const ContactFailure& y) { return key(x) < key(y); });
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  // Threads find failures in any order.
+  canonicalise(out);
   return out;
+}
+
+void canonicalise(std::vector<ContactFailure>& failures) {
+  auto key = [](const ContactFailure& c) { return std::tuple(c.a, c.with_wall, c.b, c.wall); };
+  std::sort(failures.begin(), failures.end(),
+            [&](const ContactFailure& x, const ContactFailure& y) { return key(x) < key(y); });
+  failures.erase(std::unique(failures.begin(), failures.end()), failures.end());
 }
 
 Vec3 Engine::effective_gravity(double rho) const {

@@ -96,6 +96,11 @@ struct ContactFailure {
   bool operator==(const ContactFailure&) const = default;
 };
 
+/// Sort failures into their canonical order (grain a, then walls after
+/// pairs, then partner) and drop repeats: the order a ledger stores, whatever
+/// order threads or merged runs found them in.
+void canonicalise(std::vector<ContactFailure>& failures);
+
 class ForceKernel;
 struct VelocityPredictor;
 

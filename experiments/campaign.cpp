@@ -122,9 +122,7 @@ void accumulate(ledger::NarrowPhaseSummary& into, ledger::NarrowPhaseSummary mor
   into.failures += more.failures;
   auto& f = into.failed_contacts;
   f.insert(f.end(), more.failed_contacts.begin(), more.failed_contacts.end());
-  auto key = [](const core::ContactFailure& x) { return std::tuple(x.a, x.with_wall, x.b, x.wall); };
-  std::sort(f.begin(), f.end(), [&](const auto& x, const auto& y) { return key(x) < key(y); });
-  f.erase(std::unique(f.begin(), f.end()), f.end());
+  core::canonicalise(f);
   if (f.size() > 64) f.resize(64);
 }
 

@@ -75,13 +75,14 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec) {
     return layer;
   };
   const std::vector<std::pair<double, double>> even = make_layer(false);
-  std::vector<std::pair<double, double>> odd = spec.staggered ? make_layer(true) : even;
+  const std::vector<std::pair<double, double>> shifted =
+      spec.staggered ? make_layer(true) : std::vector<std::pair<double, double>>{};
   if (even.empty())
     throw Error(ErrorKind::InvalidScene, "the container cannot hold one layer of grains of radius " +
                                              std::to_string(radius) + " m");
   // A cylinder too narrow for a shifted layer: stack cubic layers instead.
-  const bool stagger = spec.staggered && !odd.empty();
-  if (!stagger) odd = even;
+  const bool stagger = spec.staggered && !shifted.empty();
+  const auto& odd = stagger ? shifted : even;
   // Layer pitch. Cubic: a. Staggered: the smallest pitch at which a site and
   // its four neighbours in the next layer, offset by (s/2, s/2), stay 2R
   // apart after both are jittered by up to j along every axis (per-axis

@@ -11,7 +11,11 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(jamlab_bench_kernel bench_kernel.cpp)
   target_link_libraries(jamlab_bench_kernel PRIVATE jamlab_experiments benchmark::benchmark)
+  # Engine::step at equal N for spheres, ellipsoids and m = 4 superellipsoids
+  # (tests/bench/shape_cost.sh prints the ratios).
+  add_executable(jamlab_bench_shapes bench_shapes.cpp)
+  target_link_libraries(jamlab_bench_shapes PRIVATE jamlab_experiments benchmark::benchmark)
 else()
-  message(STATUS "Google Benchmark not found: jamlab_bench_kernel is not built "
+  message(STATUS "Google Benchmark not found: jamlab_bench_kernel and jamlab_bench_shapes are not built "
                  "(install libbenchmark-dev)")
 endif()
