@@ -5,9 +5,10 @@
 #
 # SCENE is one of
 #   spheres            examples/spheres-paper.json: 5000 spheres, preparation + 350 removals
-#   ellipsoids-dense   examples/ellipsoids-paper.json, preparation only (mu = 0, eta = 0)
+#   ellipsoids-dense   examples/ellipsoids-paper-dense.json, preparation only (mu = 0, eta = 0)
 #   ellipsoids-loose   examples/ellipsoids-paper-loose.json, preparation only (mu = 1000, eta = 1 Pa s)
-#   ellipsoids         examples/ellipsoids-paper.json: preparation + 800 removals
+#   ellipsoids         examples/ellipsoids-paper.json: the paper's campaign, preparation
+#                      (mu = 1000, eta = 0.1 Pa s: phi near 0.575) + 800 removals
 #   table LEDGER       print the step table (phi, chi_theta, wall time) of an existing ledger
 #
 # Each scene writes DIR/SCENE.ledger (default DIR: runs/, git-ignored) and a log
@@ -25,7 +26,7 @@
 # Exit codes: 0 ok, 1 a run failed, 2 bad usage.
 set -euo pipefail
 
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 scene=${1:-}
@@ -84,7 +85,7 @@ prep_only=0
 case "$scene" in
   spheres) config="$root/examples/spheres-paper.json" ;;
   ellipsoids) config="$root/examples/ellipsoids-paper.json" ;;
-  ellipsoids-dense) config="$root/examples/ellipsoids-paper.json"; prep_only=1 ;;
+  ellipsoids-dense) config="$root/examples/ellipsoids-paper-dense.json"; prep_only=1 ;;
   ellipsoids-loose) config="$root/examples/ellipsoids-paper-loose.json"; prep_only=1 ;;
   *) echo "paper-runs.sh: unknown scene '$scene' (see --help)" >&2; exit 2 ;;
 esac
