@@ -18,41 +18,50 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
   RelaxOutcome out;
   const bool framing = frames && frames->every > 0 && frames->record;
   if (framing) frames->record(engine);
-  // Advance n steps, stopping at frame boundaries (relative to the start).
+  // Advance n steps, stopping at frame boundaries (relative to the start) and
+  // every kStopPollSteps to look at `stop`, so an interruption is honoured
+  // within a fraction of a second even where a check period is many seconds
+  // of wall time (4500 ellipsoids on one core). Returns false when stopped
+  // early. Splitting a call to Engine::step changes no bit of the result.
   auto advance = [&](std::int64_t n) {
-    if (!framing) {
-      engine.step(n);
-      out.steps += n;
-      return;
-    }
     while (n > 0) {
-      const std::int64_t to_frame = frames->every - out.steps % frames->every;
-      const std::int64_t m = std::min(n, to_frame);
+      if (stop && stop->load()) return false;
+      std::int64_t m = std::min(n, kStopPollSteps);
+      if (framing) m = std::min(m, frames->every - out.steps % frames->every);
       engine.step(m);
       out.steps += m;
       n -= m;
-      if (out.steps % frames->every == 0) frames->record(engine);
+      if (framing && out.steps % frames->every == 0) frames->record(engine);
     }
+    return true;
   };
   const double dt = engine.dt();
   const std::int64_t max_steps = max_relax_steps(schedule, dt);
   const std::int64_t longest = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(schedule.max_interval / dt)));
   std::int64_t chunk = std::clamp<std::int64_t>(schedule.first_check, 1, longest);
+  std::int64_t first = 0;  // steps to the first check when that is not a whole chunk
   if (schedule.start_steps > 0) {
-    // Continue a relaxation that stopped after a check that did not pass,
-    // before the limit (the only points a preparation saves): walk the
-    // schedule to that check. At least one more chunk follows, so the final
-    // certificate is always one the uninterrupted run computed too (a
+    // Continue a relaxation that stopped before the limit, after a check that
+    // did not pass or between two checks (an interruption): walk the
+    // schedule to the check at or after that step, so the checks go on where
+    // the uninterrupted run made them. At least one step follows, so the
+    // final certificate is always one the uninterrupted run computed too (a
     // restored engine's contact list is rebuilt from full-step velocities,
     // so its certificate before stepping could differ in the last bits).
-    while (out.steps < schedule.start_steps && out.steps < max_steps) {
-      out.steps += std::min(chunk, max_steps - out.steps);
+    if (schedule.start_steps >= max_steps)
+      throw std::invalid_argument("relaxation restart at step " + std::to_string(schedule.start_steps) +
+                                  " is not before the limit of " + std::to_string(max_steps) + " steps");
+    std::int64_t at = 0;  // the checks the uninterrupted run makes
+    while (at + chunk <= schedule.start_steps) {
+      at += chunk;
       chunk = std::min(2 * chunk, longest);
     }
-    if (out.steps != schedule.start_steps || out.steps >= max_steps)
-      throw std::invalid_argument("relaxation restart at step " + std::to_string(schedule.start_steps) +
-                                  " is not a certificate check before the limit of " + std::to_string(max_steps) +
-                                  " steps");
+    out.steps = schedule.start_steps;
+    if (at < out.steps) {
+      // Mid-chunk: finish this chunk first, then the schedule goes on.
+      first = at + chunk - out.steps;
+      chunk = std::min(2 * chunk, longest);
+    }
   } else {
     // A removal that unloaded nothing (a rattler) leaves a certified state: no step needed.
     out.certificate = engine.stability(thresholds);
@@ -63,18 +72,19 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
     }
   }
   while (out.steps < max_steps) {
-    if (stop && stop->load()) {
+    const std::int64_t n = first > 0 ? first : chunk;
+    if (!advance(std::min(n, max_steps - out.steps))) {
       out.interrupted = true;
       break;
     }
-    advance(std::min(chunk, max_steps - out.steps));
     out.certificate = engine.stability(thresholds);
     if (progress) progress(engine, out.certificate);
     if (out.certificate.check(thresholds)) {
       out.passed = true;
       break;
     }
-    chunk = std::min(2 * chunk, longest);
+    if (first > 0) first = 0;
+    else chunk = std::min(2 * chunk, longest);
   }
   out.hit_limit = !out.passed && !out.interrupted;
   out.certificate.passed = out.passed;

@@ -15,10 +15,13 @@ struct RelaxSchedule {
   std::int64_t first_check = 50;    ///< steps before the first check
   double max_interval = 0.002;      ///< the check period doubles from first_check up to this [s]
   /// Steps this relaxation already took before a restart (a preparation
-  /// continued from its checkpoint). Must fall on a check of the schedule;
-  /// the checks then go on exactly as in the uninterrupted run. 0: a fresh start.
+  /// continued from its checkpoint), anywhere before the limit: the checks
+  /// then go on exactly as in the uninterrupted run. 0: a fresh start.
   std::int64_t start_steps = 0;
 };
+
+/// Longest run of steps between two looks at the stop flag.
+inline constexpr std::int64_t kStopPollSteps = 64;
 
 /// Record the state every `every` steps of a relaxation (replay --frames).
 /// Stepping in smaller chunks changes no bit of the result.
@@ -45,8 +48,10 @@ std::int64_t max_relax_steps(const RelaxSchedule& schedule, double dt);
 /// removal after which nothing moves is certified after a few dozen steps.
 /// The schedule depends only on steps since the start, so a relaxation is a
 /// pure function of its start state (resume and replay rely on it). `stop`
-/// (may be null) abandons the relaxation between chunks; `progress` (may be
-/// empty) is called after every check.
+/// (may be null) abandons the relaxation within kStopPollSteps steps, also
+/// between checks (`RelaxOutcome::steps` says where; a restart with
+/// `start_steps` there continues bit-for-bit); `progress` (may be empty) is
+/// called after every check.
 RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresholds, const RelaxSchedule& schedule,
                    const std::atomic<bool>* stop = nullptr,
                    const std::function<void(const core::Engine&, const core::StabilityCertificate&)>& progress = {},

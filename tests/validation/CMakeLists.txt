@@ -12,6 +12,7 @@ jamlab_add_gtest(jamlab_validation_tests
   time_step_test.cpp
   ellipsoid_test.cpp
   insertion_test.cpp
+  relaxation_test.cpp
 )
 
 # Fresh-process side of the determinism tests: prints the state hash.
