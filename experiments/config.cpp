@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -352,6 +353,26 @@ double equal_volume_radius(const GrainsConfig& g) {
   if (!shaped(g)) return g.radius;
   const double v = core::volume(core::Superellipsoid{g.semi_axes.x, g.semi_axes.y, g.semi_axes.z, g.exponent});
   return std::cbrt(v * 3.0 / (4.0 * 3.14159265358979323846));
+}
+
+namespace {
+/// %g of a number, as the summaries print them.
+std::string short_number(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
+}  // namespace
+
+std::string describe_grains(const GrainsConfig& g) {
+  if (!shaped(g)) return "spheres R = " + short_number(g.radius) + " m";
+  return "superellipsoids a, b, c = " + short_number(g.semi_axes.x) + ", " + short_number(g.semi_axes.y) + ", " +
+         short_number(g.semi_axes.z) + " m, m = " + short_number(g.exponent);
+}
+
+std::string describe_container(const ContainerConfig& c) {
+  if (c.kind == "periodic_box") return c.kind + " " + short_number(c.size_x) + " x " + short_number(c.size_y) + " m";
+  return c.kind + " R = " + short_number(c.radius) + " m";
 }
 
 core::GrainSpec grain_spec(const GrainsConfig& g) {

@@ -41,6 +41,9 @@ double bounding_radius(const GrainsConfig& g);
 double equal_volume_radius(const GrainsConfig& g);
 /// One grain as the config describes it, at the origin, unrotated.
 core::GrainSpec grain_spec(const GrainsConfig& g);
+/// The grains in a few words for summaries, e.g. "spheres R = 0.005 m" or
+/// "superellipsoids a, b, c = 0.0035, 0.0035, 0.005 m, m = 2".
+std::string describe_grains(const GrainsConfig& g);
 
 /// The container.
 struct ContainerConfig {
@@ -49,6 +52,10 @@ struct ContainerConfig {
   double size_x = 0.1;            ///< periodic box edge in x [m]
   double size_y = 0.1;            ///< periodic box edge in y [m]
 };
+
+/// The container in a few words for summaries, e.g. "cylinder R = 0.04 m" or
+/// "periodic_box 0.1 x 0.1 m".
+std::string describe_container(const ContainerConfig& c);
 
 /// Friction and fluid of one protocol phase (preparation or campaign).
 struct PhaseMedium {

@@ -327,8 +327,9 @@ int verb_inspect(const std::string& dir, bool as_json) {
   std::printf("ledger %s (id %s), written by %s\n", dir.c_str(), led.provenance().ledger_id.c_str(),
               led.provenance().git_describe.c_str());
   std::printf("%s", ledger::format_lineage(chain).c_str());
-  std::printf("config: %lld grains R = %g m, %s, campaign %lld removals at mu = %g, eta = %g, rule %s, seed %llu\n",
-              static_cast<long long>(c.grains.count), c.grains.radius, c.container.kind.c_str(),
+  std::printf("config: %lld %s, %s, campaign %lld removals at mu = %g, eta = %g, rule %s, seed %llu\n",
+              static_cast<long long>(c.grains.count), describe_grains(c.grains).c_str(),
+              describe_container(c.container).c_str(),
               static_cast<long long>(c.campaign.removals), c.campaign.medium.friction, c.campaign.medium.viscosity,
               c.campaign.selection.rule.c_str(), static_cast<unsigned long long>(c.seed));
   std::printf("%5s %6s %8s %3s %8s %8s %10s %6s %9s %4s  %s\n", "step", "grains", "removed", "z", "phi_bef",

@@ -220,10 +220,10 @@ Series load_series(const fs::path& dir) {
     planned = c.campaign.removals;
     char b[512];
     std::snprintf(b, sizeof b,
-                  "config: %lld grains R = %g m, density %g kg/m3, %s (radius %g m), preparation mu = %g eta = %g, "
+                  "config: %lld %s, density %g kg/m3, %s, preparation mu = %g eta = %g, "
                   "campaign %lld removals at mu = %g eta = %g, rule %s, kn = %g N/m, e = %g",
-                  static_cast<long long>(c.grains.count), c.grains.radius, c.grains.density, c.container.kind.c_str(),
-                  c.container.radius, c.preparation.medium.friction, c.preparation.medium.viscosity,
+                  static_cast<long long>(c.grains.count), describe_grains(c.grains).c_str(), c.grains.density,
+                  describe_container(c.container).c_str(), c.preparation.medium.friction, c.preparation.medium.viscosity,
                   static_cast<long long>(c.campaign.removals), c.campaign.medium.friction,
                   c.campaign.medium.viscosity, c.campaign.selection.rule.c_str(), c.contact.kn, c.contact.restitution);
     s.provenance.push_back(b);
