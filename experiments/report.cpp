@@ -341,7 +341,19 @@ std::map<std::int64_t, std::vector<double>> by_removed_z(const Series& s, bool n
 Table phi_vs_removed(const std::vector<Series>& s) { return per_step(s, "phi", &StepMeasures::phi_after, false); }
 Table z_vs_removed(const std::vector<Series>& s) { return per_step(s, "mean_z", &StepMeasures::mean_z, false); }
 Table chi_theta_vs_removed(const std::vector<Series>& s) {
-  return per_step(s, "chi_theta", &StepMeasures::chi_theta, true);
+  // Both forms of eq. 3 (docs/analysis.md): as printed, and normalised,
+  // 2 χ_θ − 1, the one whose values match the paper's Fig. 7 (which the
+  // figure draws). Derived here from the printed form, so a sidecar that
+  // predates the normalised column gives it too.
+  Table t{{"ledger", "removed", "step", "chi_theta", "chi_theta_normalised"}, {}};
+  for (const auto& series : s)
+    for (std::size_t k = 0; k < series.steps.size(); ++k) {
+      const double chi = series.steps[k].chi_theta;
+      if (std::isnan(chi)) continue;
+      t.rows.push_back({series.name, std::to_string(series.removed(k)), std::to_string(series.steps[k].step), num(chi),
+                        num(2.0 * chi - 1.0)});
+    }
+  return t;
 }
 
 Table removed_z_histogram(const std::vector<Series>& series) {
@@ -447,8 +459,11 @@ Outcome write_report(const std::vector<Series>& series_in, const fs::path& out) 
   make("z_vs_removed", "Mean contact number Z against grains removed", "grains removed", "mean contact number Z",
        "lines", zz, {1, 3}, "Mean force-bearing contact number of the non-rattlers after each step.");
   if (any_chi)
-    make("chi_theta_vs_removed", "Orientational order χ_θ against grains removed (paper Fig. 7)", "grains removed",
-         "χ_θ", "lines", chi, {1, 3}, "χ_θ, the paper's eq. 3, after each step.");
+    make("chi_theta_vs_removed", "Orientational order χ_θ (normalised) against grains removed (paper Fig. 7)",
+         "grains removed", "χ_θ normalised = 2 χ_θ − 1", "lines", chi, {1, 4},
+         "Orientational order after each step: the paper's eq. 3 normalised, 2 χ_θ − 1 = 1 − 3⟨cos² θ⟩ (0 for random "
+         "orientations, 1 all lying flat), the form whose values match the paper's Fig. 7 (docs/analysis.md); the "
+         "CSV also has eq. 3 as printed (0.5 for random orientations).");
 
   for (const auto& it : items) write_text(out / (it.fig.name + ".csv"), it.table->csv());
   write_text(out / "avalanches.csv", av.csv());

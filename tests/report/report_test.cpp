@@ -217,7 +217,11 @@ TEST(Report, ChiThetaFigureWhenTheMeasuresHaveIt) {
   EXPECT_EQ(xml_problem(read_text(out / "chi_theta_vs_removed.svg")), "");
   const Csv fig = read_csv(out / "chi_theta_vs_removed.csv");
   ASSERT_EQ(fig.rows.size(), 4u);
-  for (std::size_t k = 0; k < 4; ++k) EXPECT_DOUBLE_EQ(num(fig.rows[k][fig.col("chi_theta")]), chi[k]) << k;
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_DOUBLE_EQ(num(fig.rows[k][fig.col("chi_theta")]), chi[k]) << k;
+    // The figure draws the normalised form, 2 χ_θ − 1 (docs/analysis.md).
+    EXPECT_NEAR(num(fig.rows[k][fig.col("chi_theta_normalised")]), 2.0 * chi[k] - 1.0, 1e-12) << k;
+  }
   const std::string md = read_text(out / "report.md");
   EXPECT_NE(md.find("](chi_theta_vs_removed.png)"), std::string::npos);
   EXPECT_EQ(md.find("no χ_θ"), std::string::npos);
