@@ -60,10 +60,10 @@ steps = d["steps"]
 offset = sum(e["branched_at"] for e in d["lineage"][1:] if e["branched_at"] >= 0)
 last = offset + steps[-1]["step"]
 marks = {offset, last} | set(range(0, last + 1, 100)) | ({350} if last >= 350 else set())
-print("step  removal  grains  phi_after  certified  chi_theta")
+print("step  removal  grains  phi_after  certified  chi_theta (normalised)")
 for s in steps:
     if offset + s["step"] in marks:
-        chi = "-" if s.get("chi_theta") is None else "%.3f" % s["chi_theta"]
+        chi = "-" if s.get("chi_theta") is None else "%.3f (%.3f)" % (s["chi_theta"], s["chi_theta_normalised"])
         print("%4d  %7d  %6d  %.4f     %-5s      %s"
               % (s["step"], offset + s["step"], s["grains"], s["phi_after"], s["certified"], chi))
 wall = [s["wall_time"] for s in steps if s.get("wall_time") is not None]
