@@ -20,8 +20,10 @@ struct RelaxSchedule {
   std::int64_t start_steps = 0;
 };
 
-/// Longest run of steps between two looks at the stop flag.
-inline constexpr std::int64_t kStopPollSteps = 64;
+/// Longest run of steps between two looks at the stop flag: about 1 s of wall
+/// time for 4500 ellipsoids on one core, and few enough calls of
+/// Engine::step (each ends with an unfused closing kick) to keep their overhead small.
+inline constexpr std::int64_t kStopPollSteps = 128;
 
 /// Record the state every `every` steps of a relaxation (replay --frames).
 /// Stepping in smaller chunks changes no bit of the result.
