@@ -63,7 +63,7 @@ marks = {offset, last} | set(range(0, last + 1, 100)) | ({350} if last >= 350 el
 print("step  removal  grains  phi_after  certified  chi_theta (normalised)")
 for s in steps:
     if offset + s["step"] in marks:
-        chi = "-" if s.get("chi_theta") is None else "%.3f (%.3f)" % (s["chi_theta"], s["chi_theta_normalised"])
+        chi = "-" if s.get("chi_theta") is None else "%.3f (%.3f)" % (s["chi_theta"], 2 * s["chi_theta"] - 1)
         print("%4d  %7d  %6d  %.4f     %-5s      %s"
               % (s["step"], offset + s["step"], s["grains"], s["phi_after"], s["certified"], chi))
 wall = [s["wall_time"] for s in steps if s.get("wall_time") is not None]

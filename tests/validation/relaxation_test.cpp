@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "experiments/relaxation.hpp"
