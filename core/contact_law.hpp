@@ -34,16 +34,19 @@ struct ContactForce {
 ///  vrel     the same at the evaluation time (damping);
 ///  cn       normal damping C_n = 2 ζ sqrt(m* k_n) of this contact [kg/s] (precomputed
 ///           per pair, so the loop does no sqrt of the mass);
-///  spring   the tangential history ξ_t, updated in place when `update_spring`.
+///  spring   the tangential history ξ_t, updated in place when `update_spring`;
+///  vn_dashpot  when set, the normal velocity the normal dashpot is fed
+///           instead of vrel·n (a contact's first step, contact_start).
 /// Sign convention: f_n = k_n δ - C_n (v_rel·n) pushes i along -n; the tangential
 /// force on i is +(k_t ξ_t + C_t v_t), dragging i along with j's relative motion.
 [[gnu::always_inline]] inline ContactForce evaluate_contact(const LawConstants& c, const Vec3& n,
                                                             double overlap, const Vec3& vrel_mid,
                                                             const Vec3& vrel, double cn, double dt,
-                                                            Vec3& spring, bool update_spring) {
+                                                            Vec3& spring, bool update_spring,
+                                                            const double* vn_dashpot = nullptr) {
   ContactForce out;
   const double vn = dot(vrel, n);
-  double fn = c.kn * overlap - cn * vn;
+  double fn = c.kn * overlap - cn * (vn_dashpot != nullptr ? *vn_dashpot : vn);
   if (c.clip_tensile) fn = std::max(fn, 0.0);
 
   // Cundall–Strack spring: rotate the old spring into the current tangent plane
@@ -76,6 +79,106 @@ struct ContactForce {
   out.normal = fn;
   out.force = ft - fn * n;
   return out;
+}
+
+/// C_n scaled so that velocity Verlet with the predicted-velocity dashpot
+/// gives the restitution e itself: the step map of a persistent contact has a
+/// complex eigenvalue λ = exp(s dt), and matching arg(s) to that of the exact
+/// -ζ + i sqrt(1 - ζ²) gives, to O(τ⁴) with τ = sqrt(k_n/m*) dt,
+///   C_num / C_n = exp(τ² (k2 + k3 τ)),  k2 = (20ζ² - 11)/24,  k3 = ζ(4ζ² - 3)/4
+/// (series of the 3×3 map of docs/physics.md; the exponential stays positive
+/// at any dt, where the polynomial 1 + k2 τ² + k3 τ³ does not). -0.11% at
+/// e = 0.1 and -0.18% at e = 0.5 for dt = t_c/50.
+/// The series behind the contact corrections (damping_calibration and the
+/// events) are expansions in τ = sqrt(k_n/m*) dt; beyond this τ (dt above
+/// about t_c/6, against t_c/50 by default) they are not used and the contact
+/// runs the plain scheme.
+constexpr double kCorrectionMaxTau = 0.5;
+
+inline double damping_calibration(double zeta, double tau) {
+  if (!(tau <= kCorrectionMaxTau)) return 1.0;
+  const double k2 = (20.0 * zeta * zeta - 11.0) / 24.0;
+  const double k3 = zeta * (4.0 * zeta * zeta - 3.0) / 4.0;
+  return std::exp(tau * tau * (k2 + k3 * tau));
+}
+
+/// Per-contact constants of the contact events, from the contact's reduced
+/// mass (computed only when an event happens).
+struct EventConstants {
+  double mstar = 0;  ///< reduced mass m* [kg]
+  double omega = 0;  ///< sqrt(k_n/m*) [1/s]
+  double tau = 0;    ///< ω dt
+  double zeta = 0;   ///< damping ratio of the calibrated C_n: C_num / (2 sqrt(m* k_n))
+  /// From 1/m* (im_i + im_j, or 1/m for a wall), the contact's C_num and dt.
+  static EventConstants make(const LawConstants& c, double inv_mstar, double cn, double dt) {
+    EventConstants e;
+    e.mstar = 1.0 / inv_mstar;
+    e.omega = std::sqrt(c.kn * inv_mstar);
+    e.tau = e.omega * dt;
+    e.zeta = cn / (2.0 * std::sqrt(e.mstar * c.kn));
+    return e;
+  }
+};
+
+/// The first step of a sphere contact (open at the last evaluation, δ > 0
+/// now). Velocity Verlet misses the dashpot's jump at the touch and puts the
+/// contact's impulse at the step's end; instead, the normal velocity is set to
+/// that of the exact isolated contact at the overlap just sampled. From a touch
+/// at approach speed u, to third order in p = ω δ / u (Taylor series of the
+/// linear spring-dashpot trajectory, inverted for time; undamped it is
+/// sqrt(1 - p²)):  u_n(δ) = -u g,  g = 1 - 2ζp - p²/2 - (2ζ/3)p³.
+/// Setting the velocity at the sampled overlap rather than the sampled time
+/// puts the state on the exact trajectory (a shift in time does not change e).
+/// Guard: only while the drift closes the contact and other forces change the
+/// normal velocity by at most half of it over the step; otherwise the ordinary
+/// step is kept. Returns false when the guard fails; else sets `vn_dashpot`,
+/// the velocity the dashpot is fed this step, and `momentum`, the contact's
+/// impulse over the step P_on = m* u (1 - g) (the closing kick then adds
+/// P_on - h f_n, see contact_start_impulse).
+[[gnu::always_inline]] inline bool contact_start(const EventConstants& ev, double overlap, double vn_half,
+                                                 double vn_pred, double& vn_dashpot, double& momentum) {
+  if (!(ev.tau <= kCorrectionMaxTau)) return false;
+  if (!(vn_half < 0.0) || std::abs(vn_pred - vn_half) > 0.5 * std::abs(vn_half)) return false;
+  const double u = -vn_half;
+  const double p = std::min(ev.omega * overlap / u, ev.tau);
+  const double g = 1.0 - p * (2.0 * ev.zeta + p * (0.5 + p * (2.0 / 3.0) * ev.zeta));
+  momentum = ev.mstar * u * (1.0 - g);
+  vn_dashpot = vn_pred + momentum / ev.mstar;
+  return true;
+}
+
+/// Event impulse (repulsive > 0, along the normal) of a contact's first step:
+/// the closing kick applies h f_n; the contact's impulse is P_on.
+[[gnu::always_inline]] inline double contact_start_impulse(double momentum, double fn_new, double h) {
+  return momentum - h * fn_new;
+}
+
+/// Event impulse (repulsive > 0) of the step in which a sphere contact ends
+/// (touching at the last evaluation, δ <= 0 now). This step's opening kick
+/// applied h f_old of the contact as if it lasted all of the step; instead the
+/// contact gives the exact isolated contact's impulse from the last sample to
+/// the crossing, m* (w - s), with s the full-step separation speed at the last
+/// sample and w the crossing speed, to third order in q = ω δ_old / s (the
+/// start's series run backwards; undamped sqrt(1 + q²)):
+///   w = s G,  G = 1 - 2ζq + q²/2 + (ζ/3)q³.
+/// s = 2 u(t+dt/2) - u_pred, and f_old = k_n δ_old - C_num s is rebuilt from
+/// the state (a function of the checkpoint alone, so a restart rebuilds it
+/// bit for bit). Guard: s > 0 and other forces change the normal velocity by
+/// at most s/2 over half a step; else 0 (the ordinary step).
+///   overlap_old  δ at the last evaluation (> 0); vn_half, vn_pred  normal
+///   components of the half-step and predicted relative velocities (> 0
+///   separating); cn  the contact's C_num; h = dt/2.
+[[gnu::always_inline]] inline double contact_end_impulse(const LawConstants& c, const EventConstants& ev,
+                                                         double overlap_old, double vn_half, double vn_pred,
+                                                         double cn, double h) {
+  const double s = 2.0 * vn_half - vn_pred;
+  if (!(ev.tau <= kCorrectionMaxTau) || !(s > 0.0)) return 0.0;
+  const double f_old = c.kn * overlap_old - cn * s;
+  const double a_ext = (vn_pred - vn_half) / h - f_old / ev.mstar;
+  if (h * std::abs(a_ext) > 0.5 * s) return 0.0;
+  const double q = std::min(ev.omega * overlap_old / s, ev.tau);
+  const double w = s * (1.0 + q * (-2.0 * ev.zeta + q * (0.5 + q * ev.zeta / 3.0)));
+  return ev.mstar * (w - s) - h * f_old;
 }
 
 }  // namespace jamlab::core

@@ -250,7 +250,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
   }
   choose_dt();
   const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
-  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax);
+  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax, dt_);
   ThreadScope ts(scene_.threads);
   // Wrap into the periodic box, then the initial forces F(0) at x(0), v(0).
   for (std::size_t k = 0; k < state_.size(); ++k) {
@@ -277,7 +277,7 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(sce
   // explicit integration.dt in the scene overrides it (a branch that sets dt).
   if (scene_.integration.dt <= 0.0 && cp.dt > 0.0) dt_ = cp.dt;
   const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
-  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax);
+  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax, dt_);
   ThreadScope ts(scene_.threads);
   kernel_->rebuild(state_);
   // Springs back into their slots (both lists sorted by ids = storage order).
@@ -456,6 +456,7 @@ void Engine::step(std::int64_t nsteps) {
   const double* const im = inv_mass_.data();
   const double* const ii = inv_inertia_.data();
   const std::int64_t check = scene_.integration.blowup_check_interval;
+  const bool corrections = scene_.integration.contact_corrections;
   const bool par = n >= scene_.parallel_min_grains;
   // The dashpots see v(t + dt/2) + (dt/2) a(t), computed in the force kernel
   // from the forces of the last evaluation.
@@ -511,6 +512,8 @@ void Engine::step(std::int64_t nsteps) {
   for (std::int64_t it = 0; it < nsteps; ++it) {
     kern.update_neighbours(s, false, disp2);
     kern.compute(s, predictor, dt, true);
+    // Contact-event impulses into the half-step velocities, before the closing kick.
+    if (corrections) kern.apply_impulses(s, im);
     ++step_;
     time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
     if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
@@ -567,6 +570,7 @@ void Engine::reset_energy_baseline() {
   last_energy_ = d.kinetic_energy + d.elastic_energy + d.potential_energy;
   last_active_ = d.kinetic_energy + d.elastic_energy;
   have_last_energy_ = true;
+  growth_strike_ = false;
 }
 
 void Engine::check_blowup() {
@@ -576,8 +580,15 @@ void Engine::check_blowup() {
     // A dissipative system with fixed walls cannot gain mechanical energy; allow
     // 10% of the active (kinetic + elastic) energy for Verlet's bounded
     // oscillation and onset discretisation, plus round-off of the potential.
+    // Sampled every check interval, the energy of a grain rolling on a pile
+    // (contacts squeezed and released as it goes) can step past that once; a
+    // blow-up grows at every check. So it takes two growing checks in a row,
+    // or one growth beyond the whole active energy, to stop the run.
     const double tol = 0.1 * last_active_ + 1e-12 * std::abs(d.potential_energy) + 1e-300;
-    if (e > last_energy_ + tol) {
+    const bool grew = e > last_energy_ + tol;
+    const bool runaway = grew && (growth_strike_ || e > last_energy_ + 10.0 * tol);
+    growth_strike_ = grew;
+    if (runaway) {
       std::size_t worst = 0;
       double vmax = -1;
       for (std::size_t k = 0; k < state_.size(); ++k) {

@@ -186,6 +186,7 @@ class Engine {
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;
+  bool growth_strike_ = false;  ///< the last energy check found a growth beyond tolerance
 };
 
 }  // namespace jamlab::core

@@ -31,10 +31,17 @@ LawConstants make_law_constants(const ContactLaw& law) {
   return c;
 }
 
-ForceKernel::ForceKernel(const Scene& scene, double skin)
-    : scene_(scene), law_(make_law_constants(scene.law)), skin_(skin) {
+ForceKernel::ForceKernel(const Scene& scene, double skin, double dt)
+    : scene_(scene), law_(make_law_constants(scene.law)), skin_(skin), dt_(dt),
+      zeta_(damping_ratio(scene.law.restitution)) {
   if (scene.periodic.x) lx_ = scene.periodic.x_hi - scene.periodic.x_lo;
   if (scene.periodic.y) ly_ = scene.periodic.y_hi - scene.periodic.y_lo;
+}
+
+double ForceKernel::contact_damping(double mstar) const {
+  const double cn = law_.two_zeta_sqrt_kn * std::sqrt(mstar);
+  if (!scene_.integration.contact_corrections || !(dt_ > 0.0)) return cn;
+  return cn * damping_calibration(zeta_, std::sqrt(law_.kn / mstar) * dt_);
 }
 
 void ForceKernel::refresh_grain_constants(const GrainState& s) {
@@ -42,7 +49,7 @@ void ForceKernel::refresh_grain_constants(const GrainState& s) {
   wall_damping_.resize(n);
   rmin_ = n ? 1e300 : 1.0;
   for (std::size_t k = 0; k < n; ++k) {
-    wall_damping_[k] = law_.two_zeta_sqrt_kn * std::sqrt(s.mass[k]);
+    wall_damping_[k] = contact_damping(s.mass[k]);
     rmin_ = std::min(rmin_, s.radius[k]);
   }
   shaped_.assign(n, 0);
@@ -255,7 +262,7 @@ void ForceKernel::build(const GrainState& s) {
   next.damping.resize(total);
   for (std::size_t p = 0; p < total; ++p) {
     const double ma = s.mass[next.i[p]], mb = s.mass[next.j[p]];
-    next.damping[p] = law_.two_zeta_sqrt_kn * std::sqrt(ma * mb / (ma + mb));
+    next.damping[p] = contact_damping(ma * mb / (ma + mb));
   }
   next.force.assign(total, Vec3{});
   next.moment.assign(total, Vec3{});
@@ -290,10 +297,20 @@ void ForceKernel::build(const GrainState& s) {
   const double ra = s.radius[a], rb = s.radius[b];
   const double dist2 = norm2(d);
   const double sum = ra + rb;
+  const bool was_touching = pairs.flags[p] & kTouching;
   if (dist2 >= sum * sum) {
     // Open contact: reset its history once, then leave the slot untouched.
     // (An open contact has no history even in a pure evaluation.)
     if (pairs.flags[p]) {
+      if (corrections_ && was_touching && !law_.clip_tensile) {
+        const Vec3 nrm = d * (1.0 / std::sqrt(dist2));
+        // Normal velocities only: for spheres ω × n has no normal part.
+        const double vn_half = dot(s.velocity[b] - s.velocity[a], nrm);
+        const double vn_pred = dot(pred.v(b) - pred.v(a), nrm);
+        const EventConstants ev = EventConstants::make(law_, pred.im[a] + pred.im[b], pairs.damping[p], dt);
+        const double j = contact_end_impulse(law_, ev, pairs.overlap[p], vn_half, vn_pred, pairs.damping[p], pred.h);
+        if (j != 0.0) note_impulse(pair_impulses_, a, b, -j * nrm);
+      }
       pairs.spring[p] = Vec3{};
       pairs.force[p] = Vec3{};
       pairs.moment[p] = Vec3{};
@@ -310,8 +327,15 @@ void ForceKernel::build(const GrainState& s) {
   const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
                         cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
   const Vec3 vrel = (pred.v(b) - pred.v(a)) - cross(lb * pred.w(b) + la * pred.w(a), nrm);
+  // A contact's first step: the dashpot is fed the exact isolated contact's
+  // velocity at this overlap, and an impulse completes the step's momentum.
+  double vn_start = 0.0, p_start = 0.0;
+  const bool start = corrections_ && !was_touching &&
+                     contact_start(EventConstants::make(law_, pred.im[a] + pred.im[b], pairs.damping[p], dt), delta,
+                                   dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
   const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, pairs.damping[p], dt,
-                                           pairs.spring[p], update);
+                                           pairs.spring[p], update, start ? &vn_start : nullptr);
+  if (start) note_impulse(pair_impulses_, a, b, -contact_start_impulse(p_start, cf.normal, pred.h) * nrm);
   const Vec3 nxt = cross(nrm, cf.tangential);
   r.touching = true;
   r.force = cf.force;
@@ -321,6 +345,22 @@ void ForceKernel::build(const GrainState& s) {
   pairs.overlap[p] = delta;
   pairs.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
   return r;
+}
+
+void ForceKernel::note_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a, std::int64_t b,
+                               const Vec3& on_a) {
+  lists[static_cast<std::size_t>(omp_get_thread_num())].push_back(
+      ContactImpulse{static_cast<std::uint32_t>(a), b, on_a});
+}
+
+void ForceKernel::apply_impulses(GrainState& s, const double* im) const {
+  Vec3* const vel = s.velocity.data();
+  for (const auto* lists : {&pair_impulses_, &wall_impulses_})
+    for (const auto& list : *lists)
+      for (const ContactImpulse& c : list) {
+        vel[c.a] += im[c.a] * c.on_a;
+        if (c.b >= 0) vel[static_cast<std::size_t>(c.b)] -= im[static_cast<std::size_t>(c.b)] * c.on_a;
+      }
 }
 
 bool ForceKernel::open_pair_proven_apart(const GrainState& s, std::size_t p, const Vec3& d, double dt,
@@ -531,10 +571,11 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
 
 [[gnu::always_inline]] inline double ForceKernel::wall_forces(const GrainState& s, const Vec3& v_eval,
                                                               const Vec3& w_eval, double dt, bool update,
-                                                              std::size_t k, Vec3& f, Vec3& tq) {
+                                                              std::size_t k, Vec3& f, Vec3& tq, double inv_mass) {
   const std::size_t n = s.size();
   const std::size_t nw = scene_.walls.size();
   const double r = s.radius[k];
+  const double h = 0.5 * dt;
   double worst = 0.0;
   for (std::size_t w = 0; w < nw; ++w) {
     const Wall& wall = scene_.walls[w];
@@ -548,8 +589,9 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
       const double dx = s.position[k].x - wall.point.x, dy = s.position[k].y - wall.point.y;
       const double rho2 = dx * dx + dy * dy;
       const double inner = wall.radius - r;
-      // Square-root-free rejection of grains clear of the cylinder.
-      if (inner > 0.0 && rho2 <= inner * inner) {
+      // Square-root-free rejection of grains clear of the cylinder (except
+      // for a contact that has just ended: its event needs the geometry).
+      if (inner > 0.0 && rho2 <= inner * inner && !(corrections_ && (walls.flags[slot] & kTouching))) {
         delta = 0.0;
       } else {
         const double rho = std::sqrt(rho2);
@@ -557,8 +599,17 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
         nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
       }
     }
+    const bool was_touching = walls.flags[slot] & kTouching;
     if (delta <= 0.0) {
-      if (walls.flags[slot]) walls.open(slot);
+      if (walls.flags[slot]) {
+        if (corrections_ && was_touching && !law_.clip_tensile) {
+          const EventConstants ev = EventConstants::make(law_, inv_mass, wall_damping_[k], dt);
+          const double j = contact_end_impulse(law_, ev, walls.overlap[slot], -dot(s.velocity[k], nrm),
+                                               -dot(v_eval, nrm), wall_damping_[k], h);
+          if (j != 0.0) note_impulse(wall_impulses_, k, -1, -j * nrm);
+        }
+        walls.open(slot);
+      }
       continue;
     }
     worst = std::max(worst, delta);
@@ -566,8 +617,13 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
     // Wall at rest: velocity of the wall relative to the grain's contact point.
     const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
     const Vec3 vrel = -(v_eval + lever * cross(w_eval, nrm));
+    double vn_start = 0.0, p_start = 0.0;
+    const bool start = corrections_ && !was_touching &&
+                       contact_start(EventConstants::make(law_, inv_mass, wall_damping_[k], dt), delta,
+                                     dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
     const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt,
-                                             walls.spring[slot], update);
+                                             walls.spring[slot], update, start ? &vn_start : nullptr);
+    if (start) note_impulse(wall_impulses_, k, -1, -contact_start_impulse(p_start, cf.normal, h) * nrm);
     f += cf.force;
     tq += lever * cross(nrm, cf.tangential);
     walls.force[slot] = cf.force;
@@ -593,6 +649,15 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
   double worst = 0.0;
+  const bool par_lists = n >= scene_.parallel_min_grains;
+  corrections_ = scene_.integration.contact_corrections && update && pred.predict && pred.im != nullptr;
+  {
+    const std::size_t nt = static_cast<std::size_t>(par_lists ? omp_get_max_threads() : 1);
+    if (pair_impulses_.size() < nt) pair_impulses_.resize(nt);
+    if (wall_impulses_.size() < nt) wall_impulses_.resize(nt);
+    for (auto& l : pair_impulses_) l.clear();
+    for (auto& l : wall_impulses_) l.clear();
+  }
 
   // Pass 1 evaluates every pair into its own slot; pass 2 lets each grain
   // gather its sum in a fixed order: body force and drag, its pairs in
@@ -666,7 +731,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
         f += sign * pairs.force[p];
         tq += lever * pairs.moment[p];
       }
-      worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq));
+      worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq, corrections_ ? pred.im[k] : 0.0));
     } else {
       for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
         const std::uint32_t code = pairs.grain_entry[e];
@@ -684,7 +749,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
         NarrowPhaseCounters& c = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
         worst = std::max(worst, shaped_wall_forces(s, vk, wk, dt, update, k, f, tq, c));
       } else {
-        worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq));
+        worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq, corrections_ ? pred.im[k] : 0.0));
       }
     }
     force[k] = f;

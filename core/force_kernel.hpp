@@ -73,6 +73,15 @@ struct NarrowPhaseFailure {
   std::size_t wall = 0;    ///< wall index when b == -1
 };
 
+/// A contact-event impulse (docs/physics.md, "Accuracy of the restitution"):
+/// added to the half-step velocities after the force evaluation of the step
+/// in which a sphere contact starts or ends, before the closing half kick.
+struct ContactImpulse {
+  std::uint32_t a = 0;   ///< storage index of the grain (pair member i)
+  std::int64_t b = -1;   ///< storage index of pair member j, or -1 for a wall
+  Vec3 on_a;             ///< impulse on a [N s]; b receives its opposite
+};
+
 /// Velocities the dashpots and drag see. In a step they are predicted to the
 /// evaluation time, v + (dt/2) F/m from the half-step velocity and the last
 /// forces (still in GrainState::force while the pair pass runs); in a pure
@@ -112,8 +121,9 @@ struct VelocityPredictor {
 /// Evaluates all forces of a scene on a GrainState.
 class ForceKernel {
  public:
-  /// Prepare for a scene; `skin` is the Verlet skin [m].
-  ForceKernel(const Scene& scene, double skin);
+  /// Prepare for a scene; `skin` is the Verlet skin [m], `dt` the time step
+  /// (the contact corrections calibrate C_n to it).
+  ForceKernel(const Scene& scene, double skin, double dt);
 
   /// Rebuild the list now (sizing the wall rows for the grain count);
   /// carries springs of surviving pairs.
@@ -134,6 +144,11 @@ class ForceKernel {
   /// the half-step velocities used for spring increments. When `update` is
   /// false, springs are left untouched (a pure evaluation, no time passes).
   void compute(GrainState& s, const VelocityPredictor& pred, double dt, bool update);
+
+  /// Add the contact-event impulses of the last compute() to the velocities
+  /// (`im`: 1/m per grain): pair events in ascending pair index, then wall
+  /// events in ascending grain and wall order, whatever the thread count.
+  void apply_impulses(GrainState& s, const double* im) const;
 
   /// Drop grain slot r from all contact data (indices above r shift down by one).
   void erase_grain(std::size_t r, std::size_t n_before);
@@ -204,11 +219,18 @@ class ForceKernel {
   void body_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, std::size_t k, Vec3& f,
                    Vec3& tq) const;
   double wall_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, double dt, bool update,
-                     std::size_t k, Vec3& f, Vec3& tq);
+                     std::size_t k, Vec3& f, Vec3& tq, double inv_mass);
+  /// Record a contact-event impulse in the calling thread's list.
+  static void note_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a, std::int64_t b,
+                           const Vec3& on_a);
 
   Scene scene_;
   LawConstants law_;
   double skin_;
+  double dt_;           ///< the time step the damping is calibrated to
+  double zeta_ = 0;     ///< damping ratio ζ of the law
+  /// C_n of a contact of reduced mass m* (calibrated to dt_ with the contact corrections).
+  double contact_damping(double mstar) const;
   double lx_ = 0, ly_ = 0;
   std::int64_t builds_ = 0;
   double max_overlap_fraction_ = 0;
@@ -222,6 +244,12 @@ class ForceKernel {
   NarrowPhaseCounters counters_;
   std::vector<NarrowPhaseFailure> failures_;
   std::vector<Vec3> w_eval_;                   ///< predicted ω per grain (shaped scenes)
+  // Contact corrections (Integration::contact_corrections): the calibrated
+  // C_n always; the events on for this compute() when time passes (a step,
+  // not a pure evaluation). Events are rare, so each thread lists its own, in
+  // the ascending order of its static block; capacity is kept between steps.
+  bool corrections_ = false;
+  std::vector<std::vector<ContactImpulse>> pair_impulses_, wall_impulses_;
   std::vector<double> spin_bound_;             ///< I_max / I_min per grain: |ω| during a free rotation <= this × |ω| at its ends
   // Scratch, reused between builds (no allocation in steady state).
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;

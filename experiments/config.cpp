@@ -242,6 +242,8 @@ std::vector<Field> config_fields(Config& c) {
                             "steps between energy checks", 1, 1'000'000'000),
                     number("max_overlap_fraction", c.integration.max_overlap_fraction,
                            "overlap / smallest radius taken as a blow-up", 0, kInf, true),
+                    boolean("contact_corrections", c.integration.contact_corrections,
+                            "sphere contacts: implicit normal dashpot and start/end impulses (off: plain Verlet)"),
                 };
               }),
       section("stability", "mechanical-stability certificate thresholds (docs/physics.md)",

@@ -80,17 +80,21 @@ std::vector<T> read_all(hid_t file, const char* path, hid_t mem) {
 TEST(Replay, FramesFileHoldsTheRelaxationAsFramesByGrainsBy3) {
   TempDir tmp("frames");
   const auto cfg = tmp / "tiny.json";
-  write_text(cfg, tiny_config(60, 1).dump(2));
+  write_text(cfg, tiny_config(60, 4).dump(2));
   const auto dir = tmp / "run.ledger";
   const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
   ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
   const auto led = ledger::Ledger::open(dir);
-  const auto& rec = led.summary(1);
-  ASSERT_GE(rec.relaxation_steps, 5) << "step 1 relaxed in too few steps for 5 frames";
+  // The first removal that relaxed long enough for 5 frames (a removal that
+  // moves nothing is certified at once and relaxes for 0 steps).
+  std::int64_t step = 1;
+  while (step < 4 && led.summary(step).relaxation_steps < 5) ++step;
+  const auto& rec = led.summary(step);
+  ASSERT_GE(rec.relaxation_steps, 5) << "no removal of 4 relaxed long enough for 5 frames";
 
   const auto h5 = tmp / "frames.h5";
-  const ChildResult r =
-      run_jamlab({"replay", dir.string(), "--step", "1", "--frames", "5", "--out", h5.string()}, tmp.path(), 60);
+  const ChildResult r = run_jamlab(
+      {"replay", dir.string(), "--step", std::to_string(step), "--frames", "5", "--out", h5.string()}, tmp.path(), 60);
   ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
   const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0) << "cannot open " << h5;
@@ -107,10 +111,11 @@ TEST(Replay, FramesFileHoldsTheRelaxationAsFramesByGrainsBy3) {
     EXPECT_EQ(dims_of(f, other), (std::vector<hsize_t>{d[0], n, 3})) << other;
   EXPECT_EQ(dims_of(f, "/particles/grains/orientation/value"), (std::vector<hsize_t>{d[0], n, 4}));
 
-  // Independent expectations from the ledger: the grains are step 1's, the
-  // first frame is step 0's state without the removed grain, integrator
-  // steps rise, and a frame taken at step 1's integrator step is step 1's state.
-  const auto s0 = led.read_state(0), s1 = led.read_state(1);
+  // Independent expectations from the ledger: the grains are the replayed
+  // step's, the first frame is its parent's state without the removed grain,
+  // integrator steps rise, and a frame taken at the step's integrator step is
+  // the step's state.
+  const auto s0 = led.read_state(step - 1), s1 = led.read_state(step);
   const auto ids = read_all<std::uint64_t>(f, "/particles/grains/id", H5T_NATIVE_UINT64);
   ASSERT_EQ(ids.size(), n);
   for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(ids[k], s1.grains.id[k]) << "grain " << k;
@@ -128,7 +133,7 @@ TEST(Replay, FramesFileHoldsTheRelaxationAsFramesByGrainsBy3) {
     const auto& p0 = s0.grains.position[j];
     mismatches += pos[3 * k] != p0.x || pos[3 * k + 1] != p0.y || pos[3 * k + 2] != p0.z;
   }
-  EXPECT_EQ(mismatches, 0u) << "first frame is not step 0's state";
+  EXPECT_EQ(mismatches, 0u) << "first frame is not the parent step's state";
   if (steps.back() == s1.step) {
     const std::size_t last = (d[0] - 1) * n * 3;
     mismatches = 0;
@@ -136,7 +141,7 @@ TEST(Replay, FramesFileHoldsTheRelaxationAsFramesByGrainsBy3) {
       const auto& p1 = s1.grains.position[k];
       mismatches += pos[last + 3 * k] != p1.x || pos[last + 3 * k + 1] != p1.y || pos[last + 3 * k + 2] != p1.z;
     }
-    EXPECT_EQ(mismatches, 0u) << "last frame is not step 1's state";
+    EXPECT_EQ(mismatches, 0u) << "last frame is not the replayed step's state";
   }
 }
 

@@ -32,17 +32,13 @@ constexpr double kOnsetPhases[] = {0.125, 0.375, 0.625, 0.875};
 /// Restitution tolerance of the brief (relative) at dt = t_c/50.
 constexpr double kRestitutionTol = 1.0e-3;
 
-/// What the engine achieves where it misses kRestitutionTol (measured by this
-/// suite on 2026-12-14; docs/physics.md "Accuracy of the restitution"). These
-/// are regression bounds, about 1.3x the worst measured error, not targets.
-/// At dt = t_c/50 exactly (BinaryCollision): the scheme's smooth second-order
-/// error, 1.3-1.6e-3 for e = 0.1 and 0.5.
-double restitution_bound_tc50(double e) { return e >= 0.9 ? kRestitutionTol : 2.0e-3; }
-/// At a t_c/dt that is not an integer (the engine's default dt for a wall
-/// contact, t_c(wall)/70.7): the first-order error of sampling the dashpot's
-/// jumps at the start and end of a contact. Measured worst cases over the
-/// onset phases: 4.8% (e = 0.1), 1.3% (0.5), 0.2% (0.9).
-double restitution_bound_first_order(double e) {
+/// The plain scheme (Integration::contact_corrections off) at a t_c/dt that
+/// is not an integer (the engine's default dt for a wall contact,
+/// t_c(wall)/70.7): the first-order error of sampling the dashpot's jumps at
+/// the start and end of a contact. Regression bounds, about 1.3x the worst
+/// measured over the onset phases (4.8% at e = 0.1, 1.3% at 0.5, 0.2% at
+/// 0.9; docs/physics.md "Accuracy of the restitution"), not targets.
+double plain_scheme_bound(double e) {
   if (e <= 0.1) return 0.065;
   if (e <= 0.5) return 0.018;
   if (e <= 0.9) return 3.0e-3;
@@ -74,12 +70,13 @@ struct CollisionMeasurement {
 /// step kFreeSteps, at dt = t_c / steps_per_contact (0: the engine's default
 /// dt, dt_fraction times the contact time of the lightest pair), and measure it.
 CollisionMeasurement run_collision(Target target, double e, double phase,
-                                   double steps_per_contact = kStepsPerContact) {
+                                   double steps_per_contact = kStepsPerContact, bool corrections = true) {
   CollisionMeasurement out;
   const double m = sphere_mass();
   out.mstar = target == Target::Wall ? m : 0.5 * m;  // wall: m* = m; pair: m m/(m+m)
   out.t_c = analytic_contact_time(e, out.mstar, kStiffness);
   Scene sc = zero_gravity_scene(e, 0.5);
+  sc.integration.contact_corrections = corrections;
   const double dt = steps_per_contact > 0
                         ? out.t_c / steps_per_contact
                         : sc.integration.dt_fraction * analytic_contact_time(e, 0.5 * m, kStiffness);
@@ -153,17 +150,8 @@ std::string case_name(const ::testing::TestParamInfo<CollisionCase>& info) {
 /// Restitution and contact duration of a head-on collision, against e and t_c.
 class BinaryCollision : public ::testing::TestWithParam<CollisionCase> {};
 
-// NOTE (engine finding, see the suite report): the brief's 1e-3 is met for
-// e = 0.9 and 0.99 and missed for e = 0.1 and 0.5, which are held to
-// restitution_bound_tc50 instead (the shortfall is recorded in
-// docs/physics.md and on the issue). At dt = t_c/50 the measured restitution misses the 1e-3 target by about
-// 1.3-1.6e-3 at every onset phase tested: the scheme's smooth truncation
-// error, which scales as dt² (1e-4 at t_c/200). A 400-phase sweep also shows
-// narrow bands of onset phase (contact ending just after a sample) where the
-// error reaches 8.7% (e = 0.1) and 2.9% (e = 0.5): the tensile damping force
-// -C_n e v at the end of the contact is sampled for a whole step. With
-// t_c/dt not an integer that error is present at every phase (see
-// WallRestitutionAtDefaultDt). The tolerance is the project's and is kept.
+/// With the contact corrections (the default) the brief's 1e-3 holds at every
+/// onset phase (BinaryCollisionPhaseSweep sweeps 40 of them).
 TEST_P(BinaryCollision, RestitutionAndContactTime) {
   const CollisionCase c = GetParam();
   const std::string tag = std::string(c.target == Target::Wall ? "wall" : "pair") +
@@ -173,22 +161,26 @@ TEST_P(BinaryCollision, RestitutionAndContactTime) {
     const std::string p = " phase=" + std::to_string(phase).substr(0, 5);
     report("collision " + tag + p + " restitution", c.e, r.restitution);
     report("collision " + tag + p + " duration/t_c", 1.0, r.duration / r.t_c);
-    EXPECT_LT(rel_err(r.restitution, c.e), restitution_bound_tc50(c.e)) << tag << p;
+    EXPECT_LT(rel_err(r.restitution, c.e), kRestitutionTol) << tag << p;
     EXPECT_LT(rel_err(r.duration, r.t_c), kDurationTol) << tag << p;
   }
 }
 
-/// The smooth part of the restitution error is second order: at t_c/100 the
-/// brief's 1e-3 holds for every e (measured 3.9e-4 at e = 0.1 and 0.5).
+/// At t_c/100 the brief's 1e-3 holds for every e, with and without the
+/// contact corrections (the plain scheme's smooth error is second order,
+/// 3.9e-4 there at e = 0.1 and 0.5, and these phases avoid its first-order bands).
 TEST(BinaryCollisionConvergence, BriefToleranceMetAtHalfTheStep) {
   for (double e : {0.1, 0.5, 0.9, 0.99}) {
     for (double phase : kOnsetPhases) {
       for (Target t : {Target::Grain, Target::Wall}) {
-        const CollisionMeasurement r = run_collision(t, e, phase, 2.0 * kStepsPerContact);
-        report("collision t_c/100 " + std::string(t == Target::Wall ? "wall" : "pair") + " e=" +
-                   std::to_string(e).substr(0, 4) + " phase=" + std::to_string(phase).substr(0, 5),
-               e, r.restitution);
-        EXPECT_LT(rel_err(r.restitution, e), kRestitutionTol);
+        for (bool corrections : {true, false}) {
+          const CollisionMeasurement r = run_collision(t, e, phase, 2.0 * kStepsPerContact, corrections);
+          report("collision t_c/100 " + std::string(corrections ? "" : "plain ") +
+                     std::string(t == Target::Wall ? "wall" : "pair") + " e=" + std::to_string(e).substr(0, 4) +
+                     " phase=" + std::to_string(phase).substr(0, 5),
+                 e, r.restitution);
+          EXPECT_LT(rel_err(r.restitution, e), kRestitutionTol);
+        }
       }
     }
   }
@@ -225,20 +217,15 @@ INSTANTIATE_TEST_SUITE_P(
                       CollisionCase{Target::Wall, 1.0}, CollisionCase{Target::Wall, 0.99}),
     case_name);
 
-// NOTE (engine finding, see the suite report): misses the brief's 1e-3 for
-// e = 0.1, 0.5 and 0.9 and is held to restitution_bound_first_order (a
-// regression bound; docs/physics.md). With t_c/dt = 50 exactly (BinaryCollision above) the end of the
-// contact falls at the same phase within a step as its start and the two
-// sampling errors nearly cancel. For any other ratio they do not: the tensile
-// damping force -C_n e v at the end of the contact is switched off between two
-// samples, and the kick-sum of velocity Verlet counts it for up to ±dt/2 too
-// long or too short: an impulse error up to C_n e v dt/2, i.e. a relative
-// error in e of up to C_n dt / 2m* = ζω₀dt, first order in dt (4.6% at
-// e = 0.1, 1.4% at e = 0.5 for t_c/dt ≈ 50). A sphere hitting
-// the floor at the engine's default dt (t_c of the lightest *pair* / 50, i.e.
-// t_c(wall) / 70.7) is in that situation.
+/// A sphere hitting the floor at the engine's default dt (t_c of the lightest
+/// *pair* / 50, i.e. t_c(wall) / 70.7, not an integer number of steps): the
+/// plain scheme samples the tensile damping force -C_n e v at the end of the
+/// contact for up to ±dt/2 too long or too short, a relative error in e of
+/// up to ζω₀dt, first order (4.6% at e = 0.1); the start and end events of
+/// the contact corrections place both jumps.
 /// Restitution of a sphere–wall impact at the engine's default time step,
-/// against e with the brief's tolerance (this dt is finer than t_c/50).
+/// against e with the brief's tolerance, and the plain scheme against its
+/// regression bound.
 TEST(BinaryCollisionDefaultStep, WallRestitutionAtDefaultDt) {
   for (double e : {0.1, 0.5, 0.9, 0.99}) {
     for (double phase : kOnsetPhases) {
@@ -247,8 +234,11 @@ TEST(BinaryCollisionDefaultStep, WallRestitutionAtDefaultDt) {
                               " phase=" + std::to_string(phase).substr(0, 5);
       report(tag + " restitution", e, r.restitution);
       report(tag + " duration/t_c", 1.0, r.duration / r.t_c);
-      EXPECT_LT(rel_err(r.restitution, e), restitution_bound_first_order(e)) << tag;
+      EXPECT_LT(rel_err(r.restitution, e), kRestitutionTol) << tag;
       EXPECT_LT(rel_err(r.duration, r.t_c), kDurationTol) << tag;
+      const CollisionMeasurement plain = run_collision(Target::Wall, e, phase, 0.0, false);
+      report(tag + " restitution, plain scheme", e, plain.restitution);
+      EXPECT_LT(rel_err(plain.restitution, e), plain_scheme_bound(e)) << tag << " (plain)";
     }
   }
 }
@@ -266,15 +256,13 @@ double clipped_restitution(double e) {
   return std::exp(-a * phi / wd) * std::abs(std::cos(phi) - (a / wd) * std::sin(phi));
 }
 
-// NOTE (engine finding, see the suite report): misses 1e-3 for e = 0.1, 0.5,
-// 0.9 and is held to restitution_bound_first_order, with an error linear in the onset phase φ (0.125 → +2.9%, 0.875 → -3.9% at
-// e = 0.1; +0.9% / -1.2% at e = 0.5). The damping force jumps from 0 to
-// C_n v at the first touch; velocity Verlet applies it as a kick at the first
-// sample after the touch, as if it had started dt/2 before that sample, an
-// impulse error C_n v dt (1/2 - φ) that is first order in dt. In the default
-// law with t_c/dt = 50 the matching jump at the end of the contact cancels it
-// (BinaryCollision); with the clipped law the end is continuous and nothing
-// does.
+// NOTE (measured 2026-12-15): with the contact corrections the clipped law
+// meets 1e-3 except at e = 0.1, phase 0.125 (1.5e-3). The start event places
+// the jump of the damping force to C_n v at the touch; the end of a clipped
+// contact, where the force reaches zero before the overlap does, has no
+// event (the end series assumes the tensile tail), so its sampling error
+// stays. The plain scheme's error here is linear in the onset phase (+2.9% /
+// -3.9% at e = 0.1).
 /// The clipped law's normal restitution against its closed form, at t_c/50.
 TEST(ClippedLaw, NormalRestitution) {
   for (double e : {0.1, 0.5, 0.9}) {
@@ -295,7 +283,44 @@ TEST(ClippedLaw, NormalRestitution) {
       report("clipped law wall e=" + std::to_string(e).substr(0, 3) + " phase=" +
                  std::to_string(phase).substr(0, 5) + " restitution",
              expected, measured);
-      EXPECT_LT(rel_err(measured, expected), restitution_bound_first_order(e));
+      EXPECT_LT(rel_err(measured, expected), e <= 0.1 ? 2.0e-3 : kRestitutionTol);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace jamlab::validation
+
+namespace jamlab::validation {
+namespace {
+
+/// Onset phases of the sweep: a packing samples every phase, and a handful
+/// can miss the narrow bands where a contact ends just after a sample.
+constexpr int kSweepPhases = 40;
+
+/// Worst relative restitution error over kSweepPhases onset phases.
+double worst_over_phases(Target t, double e, double steps_per_contact) {
+  double worst = 0.0;
+  for (int i = 0; i < kSweepPhases; ++i) {
+    const double phase = (i + 0.5) / kSweepPhases;
+    worst = std::max(worst, rel_err(run_collision(t, e, phase, steps_per_contact).restitution, e));
+  }
+  return worst;
+}
+
+/// The brief's tolerance at t_c/50 at every onset phase, for grain–grain and
+/// grain–wall contacts, and at ratios t_c/dt that are not integers (the
+/// usual case in a packing), where the plain scheme's error is first order.
+TEST(BinaryCollisionPhaseSweep, RestitutionAtEveryOnsetPhase) {
+  for (double ratio : {50.0, 50.3, 37.3, 70.7}) {
+    for (double e : {0.1, 0.5, 0.9, 0.99}) {
+      for (Target t : {Target::Grain, Target::Wall}) {
+        const double worst = worst_over_phases(t, e, ratio);
+        const std::string tag = "sweep t_c/" + std::to_string(ratio).substr(0, 4) + " " +
+                                (t == Target::Wall ? "wall" : "pair") + " e=" + std::to_string(e).substr(0, 4);
+        std::printf("[measure] %-40s worst rel_err over %d phases %.3e\n", tag.c_str(), kSweepPhases, worst);
+        EXPECT_LT(worst, kRestitutionTol) << tag;
+      }
     }
   }
 }

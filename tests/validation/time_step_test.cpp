@@ -13,6 +13,7 @@
 /// stated limit promises that every dt below it is stable.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -63,9 +64,11 @@ double wall_contact_limit(const ContactLaw& law) {
 }
 
 /// True when a sphere released touching the floor survives kRestSteps at dt
-/// (forced), finite and without a blow-up error.
-bool resting_contact_stable(double e, double dt) {
+/// (forced), finite and without a blow-up error; `corrections` selects the
+/// scheme (Integration::contact_corrections).
+bool resting_contact_stable(double e, double dt, bool corrections = true) {
   Scene sc = floor_scene(e);
+  sc.integration.contact_corrections = corrections;
   sc.integration.dt = dt;
   sc.integration.force_dt = true;
   GrainSpec g;
@@ -109,8 +112,8 @@ bool tangential_mode_stable(double e, double dt) {
 
 /// Bisection of a stability predicate over dt in units of `limit`.
 template <class Stable>
-double bisect_boundary(const Stable& stable, double limit) {
-  double lo = 0.2, hi = 2.5;  // bracket in units of the stated limit
+double bisect_boundary(const Stable& stable, double limit, double top = 2.5) {
+  double lo = 0.2, hi = top;  // bracket in units of the stated limit
   EXPECT_TRUE(stable(lo * limit)) << "unstable at the bottom of the bracket";
   EXPECT_FALSE(stable(hi * limit)) << "stable at the top of the bracket";
   for (int k = 0; k < kBisections; ++k) {
@@ -201,14 +204,25 @@ TEST(TimeStep, RestingContactStableBelowLimit) {
 // values match the eigenvalues of that scheme's 3x3 step map to 4 digits).
 /// The real stability boundary of a resting (normal-mode) contact, measured by
 /// bisection, is at or above the stated limit of that contact.
+///
+/// The stated limit comes from the eigenvalues of the plain scheme's step map
+/// (core::critical_step); the measured boundary of the plain scheme must
+/// match them. The contact corrections (the default) lower C_n slightly,
+/// which only raises the boundary, so for them the analysis is a lower bound.
 TEST(TimeStep, RealBoundaryMatchesStatedLimit) {
   for (double e : kRestitutions) {
     const double limit = wall_contact_limit(floor_scene(e).law);
-    const double boundary =
-        bisect_boundary([e](double dt) { return resting_contact_stable(e, dt); }, limit);
-    report("normal-mode stability boundary / stated limit e=" + std::to_string(e).substr(0, 3),
-           1.0, boundary);
-    EXPECT_GE(boundary, 1.0) << "stated limit is not stable at e = " << e;
+    const double omega = std::sqrt(kStiffness / sphere_mass());
+    const double predicted = core::critical_step(omega, core::damping_ratio(e)) / limit;
+    const std::string tag = " e=" + std::to_string(e).substr(0, 3);
+    const double plain =
+        bisect_boundary([e](double dt) { return resting_contact_stable(e, dt, false); }, limit);
+    report("normal-mode stability boundary / stated limit, plain scheme" + tag, predicted, plain);
+    EXPECT_LT(rel_err(plain, predicted), 1e-3) << "plain boundary differs from the eigenvalue analysis" << tag;
+    const double corrected = bisect_boundary([e](double dt) { return resting_contact_stable(e, dt); }, limit);
+    report("normal-mode stability boundary / stated limit, corrected" + tag, predicted, corrected);
+    EXPECT_GE(corrected, predicted * (1.0 - 1e-3)) << "corrections lowered the boundary" << tag;
+    EXPECT_GE(corrected, 1.0) << "stated limit is not stable" << tag;
   }
 }
 
@@ -272,6 +286,10 @@ TEST(TimeStep, BlowUpDetectedWhenForced) {
 TEST(TimeStep, NormalModeBlowUpDetectedWhenForced) {
   for (double e : kRestitutions) {
     Scene sc = floor_scene(e);
+    // The plain scheme, whose normal boundary critical_step states (the
+    // corrections' calibrated damping moves it up by up to 1.48x at e = 0.5;
+    // BlowUpDetectedWhenForced covers the default scheme).
+    sc.integration.contact_corrections = false;
     const double omega = std::sqrt(kStiffness / sphere_mass());
     sc.integration.dt = kForced * jamlab::core::critical_step(omega, jamlab::core::damping_ratio(e));
     sc.integration.force_dt = true;
