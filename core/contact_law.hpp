@@ -129,9 +129,9 @@ struct EventConstants {
 /// sqrt(1 - p²)):  u_n(δ) = -u g,  g = 1 - 2ζp - p²/2 - (2ζ/3)p³.
 /// Setting the velocity at the sampled overlap rather than the sampled time
 /// puts the state on the exact trajectory (a shift in time does not change e).
-/// Guard: only while the drift closes the contact and other forces change the
-/// normal velocity by at most half of it over the step; otherwise the ordinary
-/// step is kept. Returns false when the guard fails; else sets `vn_dashpot`,
+/// Guard: only while the drift closes the contact and the other forces'
+/// change of the normal velocity over half a step, |u_pred - u_half|, is at
+/// most half of it; otherwise the ordinary step is kept. Returns false when the guard fails; else sets `vn_dashpot`,
 /// the velocity the dashpot is fed this step, and `momentum`, the contact's
 /// impulse over the step P_on = m* u (1 - g) (the closing kick then adds
 /// P_on - h f_n, see contact_start_impulse).
@@ -142,6 +142,7 @@ struct EventConstants {
   const double u = -vn_half;
   const double p = std::min(ev.omega * overlap / u, ev.tau);
   const double g = 1.0 - p * (2.0 * ev.zeta + p * (0.5 + p * (2.0 / 3.0) * ev.zeta));
+  if (!(g >= 0.0)) return false;  // beyond the series (e below ~0.01 at τ near 0.5)
   momentum = ev.mstar * u * (1.0 - g);
   vn_dashpot = vn_pred + momentum / ev.mstar;
   return true;
@@ -163,8 +164,8 @@ struct EventConstants {
 ///   w = s G,  G = 1 - 2ζq + q²/2 + (ζ/3)q³.
 /// s = 2 u(t+dt/2) - u_pred, and f_old = k_n δ_old - C_num s is rebuilt from
 /// the state (a function of the checkpoint alone, so a restart rebuilds it
-/// bit for bit). Guard: s > 0 and other forces change the normal velocity by
-/// at most s/2 over half a step; else 0 (the ordinary step).
+/// bit for bit). Guard: s > 0 and the other forces change the normal
+/// velocity by at most s/2 over half a step; else 0 (the ordinary step).
 ///   overlap_old  δ at the last evaluation (> 0); vn_half, vn_pred  normal
 ///   components of the half-step and predicted relative velocities (> 0
 ///   separating); cn  the contact's C_num; h = dt/2.

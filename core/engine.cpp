@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/contact_law.hpp"
 #include "core/force_kernel.hpp"
 #include "core/quat.hpp"
 #include "core/rigid_body.hpp"
@@ -84,7 +85,7 @@ double critical_step(double omega, double zeta) {
   return lo / omega;
 }
 
-ContactTimes contact_times(const ContactLaw& law, double mstar, double radius) {
+ContactTimes contact_times(const ContactLaw& law, double mstar, double radius, bool contact_corrections) {
   (void)radius;
   ContactTimes t;
   t.damping_ratio = damping_ratio(law.restitution);
@@ -99,10 +100,16 @@ ContactTimes contact_times(const ContactLaw& law, double mstar, double radius) {
   // Only a contact's own modes are counted; several contacts on one grain
   // stiffen it further, hence the default dt = t_c / 50, far below the limit.
   constexpr double inertia_factor = 3.5;  // m* / m_t for solid spheres
-  double limit = critical_step(w0, t.damping_ratio);
+  // The limit falls as ζ grows. The contact corrections' calibration lowers
+  // C_n for e above ~0.03 (the plain limit is then conservative) and raises
+  // it below; its largest factor for τ <= kCorrectionMaxTau is at that τ.
+  const double zeta = contact_corrections
+                          ? t.damping_ratio * std::max(1.0, damping_calibration(t.damping_ratio, kCorrectionMaxTau))
+                          : t.damping_ratio;
+  double limit = critical_step(w0, zeta);
   if (law.kt_over_kn > 0.0) {
     const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
-    const double zeta_t = law.ct_over_cn * t.damping_ratio / std::sqrt(law.kt_over_kn / inertia_factor);
+    const double zeta_t = law.ct_over_cn * zeta / std::sqrt(law.kt_over_kn / inertia_factor);
     limit = std::min(limit, critical_step(wt, zeta_t));
   }
   // 1% below the spectral boundary: right at it the step map is neutrally
@@ -359,7 +366,7 @@ ContactTimes Engine::limits() const {
     rmin = std::min(rmin, state_.radius[k]);
   }
   if (state_.size() == 0) { mmin = 1.0; rmin = 1.0; }
-  return contact_times(scene_.law, 0.5 * mmin, rmin);
+  return contact_times(scene_.law, 0.5 * mmin, rmin, scene_.integration.contact_corrections);
 }
 
 void Engine::choose_dt() {
@@ -570,7 +577,6 @@ void Engine::reset_energy_baseline() {
   last_energy_ = d.kinetic_energy + d.elastic_energy + d.potential_energy;
   last_active_ = d.kinetic_energy + d.elastic_energy;
   have_last_energy_ = true;
-  growth_strike_ = false;
 }
 
 void Engine::check_blowup() {
@@ -578,17 +584,14 @@ void Engine::check_blowup() {
   const double e = d.kinetic_energy + d.elastic_energy + d.potential_energy;
   if (have_last_energy_) {
     // A dissipative system with fixed walls cannot gain mechanical energy; allow
-    // 10% of the active (kinetic + elastic) energy for Verlet's bounded
-    // oscillation and onset discretisation, plus round-off of the potential.
-    // Sampled every check interval, the energy of a grain rolling on a pile
-    // (contacts squeezed and released as it goes) can step past that once; a
-    // blow-up grows at every check. So it takes two growing checks in a row,
-    // or one growth beyond the whole active energy, to stop the run.
-    const double tol = 0.1 * last_active_ + 1e-12 * std::abs(d.potential_energy) + 1e-300;
-    const bool grew = e > last_energy_ + tol;
-    const bool runaway = grew && (growth_strike_ || e > last_energy_ + 10.0 * tol);
-    growth_strike_ = grew;
-    if (runaway) {
+    // 25% of the active (kinetic + elastic) energy for Verlet's bounded
+    // oscillation, the sampling of contacts squeezed and released between two
+    // checks (a grain rolling on a small pile measured up to 14%), plus
+    // round-off of the potential. A blow-up grows far faster (the forced
+    // tests: 6 to 10^6 times in one interval). No state beyond the last
+    // check's energies, so a restore at a check reproduces the verdicts.
+    const double tol = 0.25 * last_active_ + 1e-12 * std::abs(d.potential_energy) + 1e-300;
+    if (e > last_energy_ + tol) {
       std::size_t worst = 0;
       double vmax = -1;
       for (std::size_t k = 0; k < state_.size(); ++k) {

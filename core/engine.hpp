@@ -60,8 +60,10 @@ double damping_ratio(double restitution);
 /// mode of angular frequency ω and damping ratio ζ (spectral radius of the
 /// one-step map, see docs/physics.md).
 double critical_step(double omega, double zeta);
-/// C_n, t_c and the stability limit for reduced mass m* (see docs/physics.md).
-ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius);
+/// C_n, t_c and the stability limit for reduced mass m* (see docs/physics.md);
+/// `contact_corrections`: the limit of the scheme with the calibrated C_n.
+ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius,
+                           bool contact_corrections = false);
 
 /// Instantaneous counts and energies for monitoring and the blow-up detector.
 struct EngineDiagnostics {
@@ -186,7 +188,6 @@ class Engine {
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;
-  bool growth_strike_ = false;  ///< the last energy check found a growth beyond tolerance
 };
 
 }  // namespace jamlab::core

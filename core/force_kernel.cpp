@@ -589,10 +589,16 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
       const double dx = s.position[k].x - wall.point.x, dy = s.position[k].y - wall.point.y;
       const double rho2 = dx * dx + dy * dy;
       const double inner = wall.radius - r;
-      // Square-root-free rejection of grains clear of the cylinder (except
-      // for a contact that has just ended: its event needs the geometry).
-      if (inner > 0.0 && rho2 <= inner * inner && !(corrections_ && (walls.flags[slot] & kTouching))) {
+      // Square-root-free rejection of grains clear of the cylinder. The same
+      // test decides in every evaluation (a pure one after a restore too), so
+      // the touching state never depends on which path ran; a contact that
+      // has just ended only needs its normal for the end event.
+      if (inner > 0.0 && rho2 <= inner * inner) {
         delta = 0.0;
+        if (corrections_ && (walls.flags[slot] & kTouching)) {
+          const double rho = std::sqrt(rho2);
+          nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
+        }
       } else {
         const double rho = std::sqrt(rho2);
         delta = rho + r - wall.radius;
@@ -653,8 +659,16 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   corrections_ = scene_.integration.contact_corrections && update && pred.predict && pred.im != nullptr;
   {
     const std::size_t nt = static_cast<std::size_t>(par_lists ? omp_get_max_threads() : 1);
-    if (pair_impulses_.size() < nt) pair_impulses_.resize(nt);
-    if (wall_impulses_.size() < nt) wall_impulses_.resize(nt);
+    if (pair_impulses_.size() < nt) {
+      // Room for a layer of grains landing at once; beyond it a list grows
+      // (amortised, and kept for later steps).
+      pair_impulses_.resize(nt);
+      wall_impulses_.resize(nt);
+      for (std::size_t t = 0; t < nt; ++t) {
+        pair_impulses_[t].reserve(1024);
+        wall_impulses_[t].reserve(1024);
+      }
+    }
     for (auto& l : pair_impulses_) l.clear();
     for (auto& l : wall_impulses_) l.clear();
   }

@@ -73,12 +73,13 @@ struct Integration {
   std::int64_t blowup_check_interval = 100;
   /// Overlap beyond this fraction of the smaller radius is taken as a blow-up.
   double max_overlap_fraction = 0.25;
-  /// Contact corrections for sphere contacts (grain–grain and grain–wall):
-  /// the normal dashpot solved implicitly per contact, and impulses that put
-  /// the force jumps at the start and end of a contact at their interpolated
-  /// times instead of the nearest step. They bring the restitution error at
-  /// dt = t_c/50 from percents to below 1e-3 (docs/physics.md, "Accuracy of
-  /// the restitution"). Off: the plain velocity-Verlet scheme (LAMMPS-like).
+  /// Contact corrections: C_n calibrated to dt (all contacts) and, for
+  /// sphere contacts (grain–grain and grain–wall), events at the first and
+  /// the last step of a contact that follow the exact isolated contact there
+  /// instead of sampling the dashpot's force jumps at the nearest step. They
+  /// bring the restitution error at dt = t_c/50 from percents to below 1e-4
+  /// (docs/physics.md, "Accuracy of the restitution"). Off: the plain
+  /// velocity-Verlet scheme (LAMMPS-like).
   bool contact_corrections = true;
 };
 

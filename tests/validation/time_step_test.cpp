@@ -248,6 +248,25 @@ TEST(TimeStep, RealBoundaryTangentialMode) {
   }
 }
 
+/// Below e ≈ 0.03 the contact corrections' calibration raises C_n (by up to
+/// 2 % at τ = 0.5), and a larger ζ lowers the stability limit, so the engine
+/// states the limit of the raised ζ. At e = 0.001 the resting contact, normal
+/// and tangential modes, is stable at the stated limit with the corrections.
+TEST(TimeStep, LimitAccountsForTheCalibrationAtTinyRestitution) {
+  constexpr double e = 1e-3;
+  ContactLaw law = floor_scene(e).law;
+  const double plain = core::contact_times(law, sphere_mass(), kRadius, false).stability_limit;
+  const double corrected = core::contact_times(law, sphere_mass(), kRadius, true).stability_limit;
+  report("stated wall-contact limit, corrections / plain, e=0.001", 1.0, corrected / plain);
+  EXPECT_LT(corrected, plain);
+  EXPECT_TRUE(resting_contact_stable(e, corrected)) << "normal mode unstable at the stated limit";
+  EXPECT_TRUE(tangential_mode_stable(e, corrected)) << "tangential mode unstable at the stated limit";
+  // The same scene at e = 0.5: the calibration lowers C_n and the limit is the plain one.
+  law.restitution = 0.5;
+  EXPECT_EQ(core::contact_times(law, sphere_mass(), kRadius, true).stability_limit,
+            core::contact_times(law, sphere_mass(), kRadius, false).stability_limit);
+}
+
 /// Forcing dt = 1.5 x the stated limit: the blow-up detector stops a sphere
 /// resting on the floor with a BlowUp error naming the step. The stated limit
 /// is that of the most restrictive mode, the tangential (stick) one, so the
