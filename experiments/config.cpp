@@ -243,7 +243,7 @@ std::vector<Field> config_fields(Config& c) {
                     number("max_overlap_fraction", c.integration.max_overlap_fraction,
                            "overlap / smallest radius taken as a blow-up", 0, kInf, true),
                     boolean("contact_corrections", c.integration.contact_corrections,
-                            "sphere contacts: implicit normal dashpot and start/end impulses (off: plain Verlet)"),
+                            "C_n calibrated to dt and start/end events of sphere contacts (off: plain Verlet)"),
                 };
               }),
       section("stability", "mechanical-stability certificate thresholds (docs/physics.md)",
