@@ -28,8 +28,11 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalLedgers) {
   std::vector<std::vector<StepRow>> tables;
   for (const char* threads : {"1", "2"}) {
     const auto dir = tmp / (std::string("t") + threads + ".ledger");
+    // 2 s on a quiet machine; with both cores taken by other tests each
+    // OpenMP barrier of the 2-thread run waits for a scheduler slice, which
+    // was measured to stretch it past the default 120 s. Stay under ctest's 300 s.
     const ChildResult r =
-        run_jamlab({"run", path.string(), "--ledger", dir.string(), "--threads", threads, "-q"}, tmp.path());
+        run_jamlab({"run", path.string(), "--ledger", dir.string(), "--threads", threads, "-q"}, tmp.path(), 140);
     ASSERT_TRUE(r.exited && r.code == 0) << "--threads " << threads << ": " << r.describe();
     // The thread count reached the run: it is recorded as provenance.
     EXPECT_EQ(ledger::Ledger::open(dir).provenance().threads, std::atoi(threads));
