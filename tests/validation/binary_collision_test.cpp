@@ -327,3 +327,65 @@ TEST(BinaryCollisionPhaseSweep, RestitutionAtEveryOnsetPhase) {
 
 }  // namespace
 }  // namespace jamlab::validation
+
+namespace jamlab::validation {
+namespace {
+
+/// The contact events are functions of the checkpointed state: a collision
+/// checkpointed at any step, before, during or at the end of the contact,
+/// and restored into a fresh Engine continues bit for bit (the end event
+/// rebuilds the contact's last force from its overlap and the velocities; fed
+/// the stored last force instead, which a restore recomputes with other
+/// velocities, both impacts diverge when restored at the step before the end).
+/// An oblique grain–grain impact with spin, so the tangential spring and the
+/// start and end events are all in play, and a wall impact.
+TEST(ContactEvents, CheckpointAtEveryStepContinuesBitForBit) {
+  for (Target t : {Target::Grain, Target::Wall}) {
+    const double e = 0.5;
+    const double m = sphere_mass();
+    const double mstar = t == Target::Wall ? m : 0.5 * m;
+    Scene sc = zero_gravity_scene(e, 0.5);
+    const double dt = analytic_contact_time(e, mstar, kStiffness) / 47.3;  // not an integer ratio
+    sc.integration.dt = dt;
+    const double v = kApproachSpeed;
+    std::vector<GrainSpec> grains;
+    if (t == Target::Wall) {
+      sc.walls = {Wall::floor(0.0)};
+      GrainSpec g;
+      g.position = {0, 0, kRadius + v * dt * 3.4};
+      g.velocity = {0.3 * v, 0, -v};
+      g.angular_velocity = {0, 20.0, 0};
+      grains = {g};
+    } else {
+      GrainSpec a, b;
+      a.position = {-kRadius - 0.5 * v * dt * 3.4, 0, 0.02 * kRadius};
+      a.velocity = {0.5 * v, 0, 0};
+      b.position = {kRadius + 0.5 * v * dt * 3.4, 0, 0};
+      b.velocity = {-0.5 * v, 0.1 * v, 0};
+      b.angular_velocity = {0, 0, 30.0};
+      grains = {a, b};
+    }
+    constexpr int kSteps = 80;  // the contacts start at step 3 or 4 and end at step 50 or 51
+    Engine reference(sc, grains);
+    std::vector<core::Checkpoint> cps;
+    for (int k = 0; k < kSteps; ++k) {
+      cps.push_back(reference.checkpoint());
+      reference.step(1);
+    }
+    const auto& want = reference.grains();
+    ASSERT_GT(std::abs(want.velocity[0].z) + std::abs(want.velocity[0].x), 0.0);
+    for (int k = 0; k < kSteps; ++k) {
+      Engine resumed(sc, cps[static_cast<std::size_t>(k)]);
+      resumed.step(kSteps - k);
+      const auto& got = resumed.grains();
+      for (std::size_t g = 0; g < want.size(); ++g) {
+        EXPECT_TRUE(got.position[g] == want.position[g] && got.velocity[g] == want.velocity[g] &&
+                    got.angular_velocity[g] == want.angular_velocity[g])
+            << (t == Target::Wall ? "wall" : "pair") << " impact restored at step " << k << ", grain " << g;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace jamlab::validation
