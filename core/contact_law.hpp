@@ -81,6 +81,12 @@ struct ContactForce {
   return out;
 }
 
+/// The series behind the contact corrections (damping_calibration and the
+/// events) are expansions in τ = sqrt(k_n/m*) dt; beyond this τ (dt above
+/// about t_c/6, against t_c/50 by default) they are not used and the contact
+/// runs the plain scheme.
+constexpr double kCorrectionMaxTau = 0.5;
+
 /// C_n scaled so that velocity Verlet with the predicted-velocity dashpot
 /// gives the restitution e itself: the step map of a persistent contact has a
 /// complex eigenvalue λ = exp(s dt), and matching arg(s) to that of the exact
@@ -88,13 +94,7 @@ struct ContactForce {
 ///   C_num / C_n = exp(τ² (k2 + k3 τ)),  k2 = (20ζ² - 11)/24,  k3 = ζ(4ζ² - 3)/4
 /// (series of the 3×3 map of docs/physics.md; the exponential stays positive
 /// at any dt, where the polynomial 1 + k2 τ² + k3 τ³ does not). -0.11% at
-/// e = 0.1 and -0.18% at e = 0.5 for dt = t_c/50.
-/// The series behind the contact corrections (damping_calibration and the
-/// events) are expansions in τ = sqrt(k_n/m*) dt; beyond this τ (dt above
-/// about t_c/6, against t_c/50 by default) they are not used and the contact
-/// runs the plain scheme.
-constexpr double kCorrectionMaxTau = 0.5;
-
+/// e = 0.1 and -0.18% at e = 0.5 for dt = t_c/50; 1 above kCorrectionMaxTau.
 inline double damping_calibration(double zeta, double tau) {
   if (!(tau <= kCorrectionMaxTau)) return 1.0;
   const double k2 = (20.0 * zeta * zeta - 11.0) / 24.0;
@@ -108,10 +108,12 @@ struct EventConstants {
   double mstar = 0;  ///< reduced mass m* [kg]
   double omega = 0;  ///< sqrt(k_n/m*) [1/s]
   double tau = 0;    ///< ω dt
+  double cn = 0;     ///< the contact's calibrated C_num [kg/s]
   double zeta = 0;   ///< damping ratio of the calibrated C_n: C_num / (2 sqrt(m* k_n))
   /// From 1/m* (im_i + im_j, or 1/m for a wall), the contact's C_num and dt.
   static EventConstants make(const LawConstants& c, double inv_mstar, double cn, double dt) {
     EventConstants e;
+    e.cn = cn;
     e.mstar = 1.0 / inv_mstar;
     e.omega = std::sqrt(c.kn * inv_mstar);
     e.tau = e.omega * dt;
@@ -131,10 +133,11 @@ struct EventConstants {
 /// puts the state on the exact trajectory (a shift in time does not change e).
 /// Guard: only while the drift closes the contact and the other forces'
 /// change of the normal velocity over half a step, |u_pred - u_half|, is at
-/// most half of it; otherwise the ordinary step is kept. Returns false when the guard fails; else sets `vn_dashpot`,
-/// the velocity the dashpot is fed this step, and `momentum`, the contact's
-/// impulse over the step P_on = m* u (1 - g) (the closing kick then adds
-/// P_on - h f_n, see contact_start_impulse).
+/// most half of it; otherwise the ordinary step is kept. Returns false when
+/// the guard fails; else sets `vn_dashpot`, the velocity the dashpot is fed
+/// this step, and `momentum`, the contact's impulse over the step
+/// P_on = m* u (1 - g) (the closing kick then adds P_on - h f_n, see
+/// contact_start_impulse).
 [[gnu::always_inline]] inline bool contact_start(const EventConstants& ev, double overlap, double vn_half,
                                                  double vn_pred, double& vn_dashpot, double& momentum) {
   if (!(ev.tau <= kCorrectionMaxTau)) return false;
@@ -168,13 +171,13 @@ struct EventConstants {
 /// velocity by at most s/2 over half a step; else 0 (the ordinary step).
 ///   overlap_old  δ at the last evaluation (> 0); vn_half, vn_pred  normal
 ///   components of the half-step and predicted relative velocities (> 0
-///   separating); cn  the contact's C_num; h = dt/2.
+///   separating); h = dt/2.
 [[gnu::always_inline]] inline double contact_end_impulse(const LawConstants& c, const EventConstants& ev,
                                                          double overlap_old, double vn_half, double vn_pred,
-                                                         double cn, double h) {
+                                                         double h) {
   const double s = 2.0 * vn_half - vn_pred;
   if (!(ev.tau <= kCorrectionMaxTau) || !(s > 0.0)) return 0.0;
-  const double f_old = c.kn * overlap_old - cn * s;
+  const double f_old = c.kn * overlap_old - ev.cn * s;
   const double a_ext = (vn_pred - vn_half) / h - f_old / ev.mstar;
   if (h * std::abs(a_ext) > 0.5 * s) return 0.0;
   const double q = std::min(ev.omega * overlap_old / s, ev.tau);

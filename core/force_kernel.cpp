@@ -308,7 +308,7 @@ void ForceKernel::build(const GrainState& s) {
         const double vn_half = dot(s.velocity[b] - s.velocity[a], nrm);
         const double vn_pred = dot(pred.v(b) - pred.v(a), nrm);
         const EventConstants ev = EventConstants::make(law_, pred.im[a] + pred.im[b], pairs.damping[p], dt);
-        const double j = contact_end_impulse(law_, ev, pairs.overlap[p], vn_half, vn_pred, pairs.damping[p], pred.h);
+        const double j = contact_end_impulse(law_, ev, pairs.overlap[p], vn_half, vn_pred, pred.h);
         if (j != 0.0) note_impulse(pair_impulses_, a, b, -j * nrm);
       }
       pairs.spring[p] = Vec3{};
@@ -580,6 +580,7 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
   for (std::size_t w = 0; w < nw; ++w) {
     const Wall& wall = scene_.walls[w];
     const std::size_t slot = w * n + k;
+    const bool was_touching = walls.flags[slot] & kTouching;
     double delta;
     Vec3 nrm;  // unit normal from the grain centre towards the wall
     if (wall.kind == Wall::Kind::Plane) {
@@ -595,7 +596,7 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
       // has just ended only needs its normal for the end event.
       if (inner > 0.0 && rho2 <= inner * inner) {
         delta = 0.0;
-        if (corrections_ && (walls.flags[slot] & kTouching)) {
+        if (corrections_ && was_touching) {
           const double rho = std::sqrt(rho2);
           nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
         }
@@ -605,13 +606,12 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
         nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
       }
     }
-    const bool was_touching = walls.flags[slot] & kTouching;
     if (delta <= 0.0) {
       if (walls.flags[slot]) {
         if (corrections_ && was_touching && !law_.clip_tensile) {
           const EventConstants ev = EventConstants::make(law_, inv_mass, wall_damping_[k], dt);
           const double j = contact_end_impulse(law_, ev, walls.overlap[slot], -dot(s.velocity[k], nrm),
-                                               -dot(v_eval, nrm), wall_damping_[k], h);
+                                               -dot(v_eval, nrm), h);
           if (j != 0.0) note_impulse(wall_impulses_, k, -1, -j * nrm);
         }
         walls.open(slot);

@@ -13,7 +13,6 @@
 /// stated limit promises that every dt below it is stable.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -112,8 +111,8 @@ bool tangential_mode_stable(double e, double dt) {
 
 /// Bisection of a stability predicate over dt in units of `limit`.
 template <class Stable>
-double bisect_boundary(const Stable& stable, double limit, double top = 2.5) {
-  double lo = 0.2, hi = top;  // bracket in units of the stated limit
+double bisect_boundary(const Stable& stable, double limit) {
+  double lo = 0.2, hi = 2.5;  // bracket in units of the stated limit
   EXPECT_TRUE(stable(lo * limit)) << "unstable at the bottom of the bracket";
   EXPECT_FALSE(stable(hi * limit)) << "stable at the top of the bracket";
   for (int k = 0; k < kBisections; ++k) {
@@ -196,12 +195,11 @@ TEST(TimeStep, RestingContactStableBelowLimit) {
   }
 }
 
-// NOTE (engine finding, see the suite report): fails for all three e. The
-// measured boundaries are 0.642 (e = 0.1), 0.815 (e = 0.5) and 0.967
-// (e = 0.9) of the stated limit (2/ω₀)(sqrt(1+ζ²) - ζ), which is the
-// central-difference result; velocity Verlet with the damping force on the
-// predicted velocity v(t) + a(t) dt has a smaller stable range (the measured
-// values match the eigenvalues of that scheme's 3x3 step map to 4 digits).
+// History: the first engine stated the central-difference limit
+// (2/ω₀)(sqrt(1+ζ²) - ζ), and the measured boundaries were 0.642 (e = 0.1),
+// 0.815 (e = 0.5) and 0.967 (e = 0.9) of it; velocity Verlet with the damping
+// force on the predicted velocity v(t) + a(t) dt has a smaller stable range,
+// which core::critical_step now computes from the scheme's 3x3 step map.
 /// The real stability boundary of a resting (normal-mode) contact, measured by
 /// bisection, is at or above the stated limit of that contact.
 ///
