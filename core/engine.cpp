@@ -434,6 +434,8 @@ void Engine::refresh_derived() {
   const std::size_t n = state_.size();
   inv_mass_.resize(n);
   inv_inertia_.resize(n);
+  v_eval_.resize(n);
+  w_eval_.resize(n);
   shaped_.assign(n, 0);
   any_shaped_ = false;
   for (std::size_t k = 0; k < n; ++k) {
@@ -444,6 +446,74 @@ void Engine::refresh_derived() {
   }
 }
 
+namespace {
+
+/// Raw pointers and constants of the integration passes of Engine::step,
+/// copied into a local by each thread: read through references captured by
+/// a lambda, every pointer and constant was reloaded after each store.
+struct StepView {
+  Vec3* pos = nullptr;                  ///< positions
+  Vec3* vel = nullptr;                  ///< velocities
+  Vec3* omg = nullptr;                  ///< angular velocities
+  Vec3* ve = nullptr;                   ///< velocities at the next evaluation (out)
+  Vec3* we = nullptr;                   ///< angular velocities at the next evaluation (out)
+  Quat* ori = nullptr;                  ///< orientations
+  std::int32_t* image_x = nullptr;      ///< periodic image counts
+  std::int32_t* image_y = nullptr;      ///< periodic image counts
+  const Vec3* frc = nullptr;            ///< forces
+  const Vec3* trq = nullptr;            ///< torques
+  const double* im = nullptr;           ///< 1/m
+  const double* ii = nullptr;           ///< 1/I (spheres)
+  const std::uint8_t* shaped = nullptr; ///< non-sphere flags, null in sphere scenes
+  const Vec3* pin = nullptr;            ///< principal moments (with `shaped`)
+  const Vec3* reference = nullptr;      ///< positions at the last list build
+  double h = 0, dt = 0;                 ///< dt/2, dt
+  Periodicity pb;                       ///< periodicity
+  double lx = 0, ly = 0;                ///< periodic lengths (0: not periodic)
+
+  /// Half kick, drift, wrap for grain k, and its velocities at the next
+  /// evaluation time; returns its squared displacement since the last list
+  /// build (0 when the list is to be rebuilt anyway).
+  [[gnu::always_inline]] double kick_drift(std::size_t k, bool list_ok) const {
+    const Vec3 a = frc[k] * im[k];
+    vel[k] += h * a;              // v(t + dt/2)
+    ve[k] = vel[k] + h * a;       // = VelocityPredictor::v(k)
+    if (shaped != nullptr && shaped[k]) {
+      // Non-sphere: kick the lab angular momentum, rotate freely by dt
+      // (core/rigid_body.hpp), and keep ω(t + dt/2) at the new orientation.
+      Vec3 L = angular_momentum_lab(ori[k], omg[k], pin[k]) + h * trq[k];
+      free_rotation(ori[k], L, pin[k], dt);
+      omg[k] = angular_velocity_lab(ori[k], L, pin[k]);
+      we[k] = omg[k] + angular_velocity_lab(ori[k], h * trq[k], pin[k]);  // = VelocityPredictor::w(k)
+    } else {
+      const Vec3 al = trq[k] * ii[k];
+      omg[k] += h * al;           // ω(t + dt/2)
+      we[k] = omg[k] + h * al;    // = VelocityPredictor::w(k)
+    }
+    Vec3& p = pos[k];
+    p += dt * vel[k];
+    if (pb.x) {
+      if (p.x < pb.x_lo) { p.x += lx; --image_x[k]; }
+      else if (p.x >= pb.x_hi) { p.x -= lx; ++image_x[k]; }
+    }
+    if (pb.y) {
+      if (p.y < pb.y_lo) { p.y += ly; --image_y[k]; }
+      else if (p.y >= pb.y_hi) { p.y -= ly; ++image_y[k]; }
+    }
+    // ForceKernel::displacement2, inline.
+    return list_ok ? norm2(minimum_image(p - reference[k], pb.x ? lx : 0.0, pb.y ? ly : 0.0)) : 0.0;
+  }
+  /// Closing half kick for grain k; false if anything is non-finite.
+  [[gnu::always_inline]] bool kick(std::size_t k) const {
+    vel[k] += (h * im[k]) * frc[k];
+    if (shaped != nullptr && shaped[k]) omg[k] += angular_velocity_lab(ori[k], h * trq[k], pin[k]);
+    else omg[k] += (h * ii[k]) * trq[k];
+    return is_finite(vel[k]) && is_finite(omg[k]) && is_finite(pos[k]);
+  }
+};
+
+}  // namespace
+
 void Engine::step(std::int64_t nsteps) {
   if (nsteps <= 0) return;
   ThreadScope ts(scene_.threads);
@@ -451,76 +521,64 @@ void Engine::step(std::int64_t nsteps) {
   if (inv_mass_.size() != n) refresh_derived();
   const double h = 0.5 * dt_;
   const double dt = dt_;
-  const Periodicity pb = scene_.periodic;
-  const double lx = pb.x_hi - pb.x_lo, ly = pb.y_hi - pb.y_lo;
   GrainState& s = state_;
   ForceKernel& kern = *kernel_;
-  Vec3* const pos = s.position.data();
-  Vec3* const vel = s.velocity.data();
-  Vec3* const omg = s.angular_velocity.data();
-  const Vec3* const frc = s.force.data();
-  const Vec3* const trq = s.torque.data();
-  const double* const im = inv_mass_.data();
-  const double* const ii = inv_inertia_.data();
   const std::int64_t check = scene_.integration.blowup_check_interval;
   const bool corrections = scene_.integration.contact_corrections;
   const bool par = n >= scene_.parallel_min_grains;
-  // The dashpots see v(t + dt/2) + (dt/2) a(t), computed in the force kernel
-  // from the forces of the last evaluation.
-  VelocityPredictor predictor{vel, omg, frc, trq, im, ii, h, true};
   const std::uint8_t* const shaped = any_shaped_ ? shaped_.data() : nullptr;
-  Quat* const ori = s.orientation.data();
-  const Vec3* const pin = s.has_shapes() ? s.principal_inertia.data() : nullptr;
+  StepView view;
+  view.pos = s.position.data();
+  view.vel = s.velocity.data();
+  view.omg = s.angular_velocity.data();
+  view.ve = v_eval_.data();
+  view.we = w_eval_.data();
+  view.ori = s.orientation.data();
+  view.image_x = s.image_x.data();
+  view.image_y = s.image_y.data();
+  view.frc = s.force.data();
+  view.trq = s.torque.data();
+  view.im = inv_mass_.data();
+  view.ii = inv_inertia_.data();
+  view.shaped = shaped;
+  view.pin = s.has_shapes() ? s.principal_inertia.data() : nullptr;
+  view.h = h;
+  view.dt = dt;
+  view.pb = scene_.periodic;
+  view.lx = view.pb.x_hi - view.pb.x_lo;
+  view.ly = view.pb.y_hi - view.pb.y_lo;
+  // The dashpots see v(t + dt/2) + (dt/2) a(t) from the forces of the last
+  // evaluation; the drift pass writes them (the predictor's formula, same bits).
+  VelocityPredictor predictor{view.vel, view.omg, view.frc, view.trq, view.im, view.ii, h, true};
+  predictor.v_eval = view.ve;
+  predictor.w_eval = view.we;
   predictor.shaped = shaped;
-  predictor.q = ori;
-  predictor.principal = pin;
-
-  // Half kick, drift, wrap for grain k; returns its squared displacement
-  // since the last list build (0 when the list is to be rebuilt anyway).
-  auto kick_drift = [&](std::size_t k, bool list_ok) __attribute__((always_inline)) {
-    const Vec3 a = frc[k] * im[k];
-    vel[k] += h * a;              // v(t + dt/2)
-    if (shaped != nullptr && shaped[k]) {
-      // Non-sphere: kick the lab angular momentum, rotate freely by dt
-      // (core/rigid_body.hpp), and keep ω(t + dt/2) at the new orientation.
-      Vec3 L = angular_momentum_lab(ori[k], omg[k], pin[k]) + h * trq[k];
-      free_rotation(ori[k], L, pin[k], dt);
-      omg[k] = angular_velocity_lab(ori[k], L, pin[k]);
-    } else {
-      const Vec3 al = trq[k] * ii[k];
-      omg[k] += h * al;           // ω(t + dt/2)
-    }
-    Vec3& p = pos[k];
-    p += dt * vel[k];
-    if (pb.x) {
-      if (p.x < pb.x_lo) { p.x += lx; --s.image_x[k]; }
-      else if (p.x >= pb.x_hi) { p.x -= lx; ++s.image_x[k]; }
-    }
-    if (pb.y) {
-      if (p.y < pb.y_lo) { p.y += ly; --s.image_y[k]; }
-      else if (p.y >= pb.y_hi) { p.y -= ly; ++s.image_y[k]; }
-    }
-    return list_ok ? kern.displacement2(s, k) : 0.0;
-  };
-  // Closing half kick for grain k; false if anything is non-finite.
-  auto kick = [&](std::size_t k) __attribute__((always_inline)) {
-    vel[k] += (h * im[k]) * frc[k];
-    if (shaped != nullptr && shaped[k]) omg[k] += angular_velocity_lab(ori[k], h * trq[k], pin[k]);
-    else omg[k] += (h * ii[k]) * trq[k];
-    return is_finite(vel[k]) && is_finite(omg[k]) && is_finite(pos[k]);
+  predictor.q = view.ori;
+  predictor.principal = view.pin;
+  // The list's reference positions (valid while the list is; a rebuild
+  // replaces the vector, so this is refreshed before each drift pass).
+  auto with_reference = [&]() {
+    StepView v = view;
+    v.reference = kern.list_valid(n) ? kern.pairs.reference.data() : nullptr;
+    return v;
   };
 
   double disp2 = 0.0;
   {
-    const bool list_ok = kern.list_valid(n);
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (par)
-    for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, kick_drift(k, list_ok));
+    const StepView base = with_reference();
+    const bool list_ok = base.reference != nullptr;
+#pragma omp parallel if (par)
+    {
+      const StepView v = base;
+#pragma omp for schedule(static) reduction(max : disp2)
+      for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, v.kick_drift(k, list_ok));
+    }
   }
   for (std::int64_t it = 0; it < nsteps; ++it) {
     kern.update_neighbours(s, false, disp2);
     kern.compute(s, predictor, dt, true);
     // Contact-event impulses into the half-step velocities, before the closing kick.
-    if (corrections) kern.apply_impulses(s, im);
+    if (corrections) kern.apply_impulses(s, view.im);
     ++step_;
     time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
     if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
@@ -541,20 +599,29 @@ void Engine::step(std::int64_t nsteps) {
     const bool fuse = it + 1 < nsteps && step_ % check != 0;
     bool finite = true;
     disp2 = 0.0;
+    const StepView base = with_reference();
+    const bool list_ok = base.reference != nullptr;
     if (fuse) {
-      const bool list_ok = kern.list_valid(n);
-#pragma omp parallel for schedule(static) reduction(&& : finite) reduction(max : disp2) if (par)
-      for (std::size_t k = 0; k < n; ++k) {
-        finite = kick(k) && finite;
-        disp2 = std::max(disp2, kick_drift(k, list_ok));
+#pragma omp parallel if (par)
+      {
+        const StepView v = base;
+#pragma omp for schedule(static) reduction(&& : finite) reduction(max : disp2)
+        for (std::size_t k = 0; k < n; ++k) {
+          finite = v.kick(k) && finite;
+          disp2 = std::max(disp2, v.kick_drift(k, list_ok));
+        }
       }
     } else {
-#pragma omp parallel for schedule(static) reduction(&& : finite) if (par)
-      for (std::size_t k = 0; k < n; ++k) finite = kick(k) && finite;
+#pragma omp parallel if (par)
+      {
+        const StepView v = base;
+#pragma omp for schedule(static) reduction(&& : finite)
+        for (std::size_t k = 0; k < n; ++k) finite = v.kick(k) && finite;
+      }
     }
     if (!finite) {
       for (std::size_t k = 0; k < n; ++k) {
-        if (!is_finite(vel[k]) || !is_finite(omg[k]) || !is_finite(pos[k]))
+        if (!is_finite(view.vel[k]) || !is_finite(view.omg[k]) || !is_finite(view.pos[k]))
           throw Error(ErrorKind::BlowUp, "blow-up at step " + std::to_string(step_) + ": grain " +
                                              std::to_string(s.id[k]) +
                                              " has a non-finite position or velocity (dt " + fmt(dt_) +
@@ -564,9 +631,14 @@ void Engine::step(std::int64_t nsteps) {
     if (!fuse) {
       if (step_ % check == 0) check_blowup();
       if (it + 1 < nsteps) {
-        const bool list_ok = kern.list_valid(n);
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (par)
-        for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, kick_drift(k, list_ok));
+        const StepView b2 = with_reference();
+        const bool ok2 = b2.reference != nullptr;
+#pragma omp parallel if (par)
+        {
+          const StepView v = b2;
+#pragma omp for schedule(static) reduction(max : disp2)
+          for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, v.kick_drift(k, ok2));
+        }
       }
     }
   }

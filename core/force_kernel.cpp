@@ -268,90 +268,122 @@ void ForceKernel::build(const GrainState& s) {
   next.moment.assign(total, Vec3{});
   next.reference = std::move(pairs.reference);
 
-  // Per-grain CSR in ascending pair order.
-  next.grain_start.assign(n + 1, 0);
+  // Per-grain index: the i-side runs (the list is sorted by i) and the
+  // j-side CSR in ascending pair order.
+  next.i_start.assign(n + 1, 0);
+  next.j_start.assign(n + 1, 0);
   for (std::size_t p = 0; p < total; ++p) {
-    ++next.grain_start[next.i[p] + 1];
-    ++next.grain_start[next.j[p] + 1];
+    ++next.i_start[next.i[p] + 1];
+    ++next.j_start[next.j[p] + 1];
   }
-  for (std::size_t k = 0; k < n; ++k) next.grain_start[k + 1] += next.grain_start[k];
-  next.grain_entry.resize(2 * total);
+  for (std::size_t k = 0; k < n; ++k) {
+    next.i_start[k + 1] += next.i_start[k];
+    next.j_start[k + 1] += next.j_start[k];
+  }
+  next.j_pair.resize(total);
   {
-    std::vector<std::uint32_t> fill(next.grain_start.begin(), next.grain_start.end() - 1);
-    for (std::size_t p = 0; p < total; ++p) {
-      next.grain_entry[fill[next.i[p]]++] = static_cast<std::uint32_t>(p << 1);
-      next.grain_entry[fill[next.j[p]]++] = static_cast<std::uint32_t>((p << 1) | 1u);
-    }
+    std::vector<std::uint32_t> fill(next.j_start.begin(), next.j_start.end() - 1);
+    for (std::size_t p = 0; p < total; ++p) next.j_pair[fill[next.j[p]]++] = static_cast<std::uint32_t>(p);
   }
   pairs = std::move(next);
 }
 
 
-[[gnu::always_inline]] inline ForceKernel::PairResult ForceKernel::evaluate_pair(const GrainState& s,
-                                                                                const VelocityPredictor& pred,
-                                                                                double dt, bool update,
-                                                                                std::size_t p) {
-  PairResult r;
-  const std::uint32_t a = pairs.i[p], b = pairs.j[p];
-  const Vec3 d = min_image(s.position[b] - s.position[a]);
-  const double ra = s.radius[a], rb = s.radius[b];
+namespace {
+
+/// Record a contact-event impulse in the calling thread's list.
+void push_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a, std::int64_t b, const Vec3& on_a) {
+  lists[static_cast<std::size_t>(omp_get_thread_num())].push_back(
+      ContactImpulse{static_cast<std::uint32_t>(a), b, on_a});
+}
+
+/// One sphere–sphere pair of the list: its force, moment, overlap and flags
+/// into its own slots (an open pair's slots to exact +0.0 once). Returns true
+/// when the pair touches, with its overlap in `delta_out`.
+[[gnu::always_inline]] inline bool sphere_pair(const SpherePairView& v, std::size_t p, double& delta_out) {
+  const std::uint32_t a = v.i[p], b = v.j[p];
+  const Vec3 d = minimum_image(v.pos[b] - v.pos[a], v.lx, v.ly);
+  const double ra = v.radius[a], rb = v.radius[b];
   const double dist2 = norm2(d);
   const double sum = ra + rb;
-  const bool was_touching = pairs.flags[p] & kTouching;
+  const std::uint8_t flags = v.flags[p];
+  const bool was_touching = flags & kTouching;
   if (dist2 >= sum * sum) {
     // Open contact: reset its history once, then leave the slot untouched.
     // (An open contact has no history even in a pure evaluation.)
-    if (pairs.flags[p]) {
-      if (corrections_ && was_touching && !law_.clip_tensile) {
+    if (flags) {
+      if (v.corrections && was_touching && !v.law.clip_tensile) {
         const Vec3 nrm = d * (1.0 / std::sqrt(dist2));
         // Normal velocities only: for spheres ω × n has no normal part.
-        const double vn_half = dot(s.velocity[b] - s.velocity[a], nrm);
-        const double vn_pred = dot(pred.v(b) - pred.v(a), nrm);
-        const EventConstants ev = EventConstants::make(law_, pred.im[a] + pred.im[b], pairs.damping[p], dt);
-        const double j = contact_end_impulse(law_, ev, pairs.overlap[p], vn_half, vn_pred, pred.h);
-        if (j != 0.0) note_impulse(pair_impulses_, a, b, -j * nrm);
+        const double vn_half = dot(v.vel[b] - v.vel[a], nrm);
+        const double vn_pred = dot(v.ve[b] - v.ve[a], nrm);
+        const EventConstants ev = EventConstants::make(v.law, v.im[a] + v.im[b], v.damping[p], v.dt);
+        const double j = contact_end_impulse(v.law, ev, v.overlap[p], vn_half, vn_pred, v.h);
+        if (j != 0.0) push_impulse(*v.impulses, a, b, -j * nrm);
       }
-      pairs.spring[p] = Vec3{};
-      pairs.force[p] = Vec3{};
-      pairs.moment[p] = Vec3{};
-      pairs.flags[p] = 0;
-      pairs.overlap[p] = 0.0;
+      v.spring[p] = Vec3{};
+      v.force[p] = Vec3{};
+      v.moment[p] = Vec3{};
+      v.flags[p] = 0;
+      v.overlap[p] = 0.0;
     }
-    return r;
+    return false;
   }
   const double dist = std::sqrt(dist2);
   const Vec3 nrm = d * (1.0 / dist);
   const double delta = sum - dist;
   // Lever arms from each centre to the contact point, half the overlap in.
   const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;
-  const Vec3 vrel_mid = (s.velocity[b] - s.velocity[a]) -
-                        cross(lb * s.angular_velocity[b] + la * s.angular_velocity[a], nrm);
-  const Vec3 vrel = (pred.v(b) - pred.v(a)) - cross(lb * pred.w(b) + la * pred.w(a), nrm);
+  const Vec3 vrel_mid = (v.vel[b] - v.vel[a]) - cross(lb * v.omg[b] + la * v.omg[a], nrm);
+  const Vec3 vrel = (v.ve[b] - v.ve[a]) - cross(lb * v.we[b] + la * v.we[a], nrm);
   // A contact's first step: the dashpot is fed the exact isolated contact's
   // velocity at this overlap, and an impulse completes the step's momentum.
   double vn_start = 0.0, p_start = 0.0;
-  const bool start = corrections_ && !was_touching &&
-                     contact_start(EventConstants::make(law_, pred.im[a] + pred.im[b], pairs.damping[p], dt), delta,
+  const bool start = v.corrections && !was_touching &&
+                     contact_start(EventConstants::make(v.law, v.im[a] + v.im[b], v.damping[p], v.dt), delta,
                                    dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
-  const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, pairs.damping[p], dt,
-                                           pairs.spring[p], update, start ? &vn_start : nullptr);
-  if (start) note_impulse(pair_impulses_, a, b, -contact_start_impulse(p_start, cf.normal, pred.h) * nrm);
-  const Vec3 nxt = cross(nrm, cf.tangential);
-  r.touching = true;
-  r.force = cf.force;
-  r.moment = nxt;
-  r.overlap = delta;
-  pairs.force[p] = cf.force;
-  pairs.overlap[p] = delta;
-  pairs.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
-  return r;
+  const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.damping[p], v.dt, v.spring[p],
+                                           v.update, start ? &vn_start : nullptr);
+  if (start) push_impulse(*v.impulses, a, b, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
+  v.force[p] = cf.force;
+  v.moment[p] = cross(nrm, cf.tangential);
+  v.overlap[p] = delta;
+  v.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+  delta_out = delta;
+  return true;
 }
 
-void ForceKernel::note_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a, std::int64_t b,
-                               const Vec3& on_a) {
-  lists[static_cast<std::size_t>(omp_get_thread_num())].push_back(
-      ContactImpulse{static_cast<std::uint32_t>(a), b, on_a});
+}  // namespace
+
+SpherePairView ForceKernel::sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im,
+                                             double dt, bool update) {
+  SpherePairView v;
+  v.i = pairs.i.data();
+  v.j = pairs.j.data();
+  v.pos = s.position.data();
+  v.radius = s.radius.data();
+  v.vel = s.velocity.data();
+  v.omg = s.angular_velocity.data();
+  v.ve = ve;
+  v.we = we;
+  v.im = im;
+  v.spring = pairs.spring.data();
+  v.damping = pairs.damping.data();
+  v.force = pairs.force.data();
+  v.moment = pairs.moment.data();
+  v.overlap = pairs.overlap.data();
+  v.flags = pairs.flags.data();
+  v.law = law_;
+  v.lx = lx_;
+  v.ly = ly_;
+  v.dt = dt;
+  v.h = 0.5 * dt;
+  v.update = update;
+  v.corrections = corrections_;
+  v.impulses = &pair_impulses_;
+  return v;
 }
+
 
 void ForceKernel::apply_impulses(GrainState& s, const double* im) const {
   Vec3* const vel = s.velocity.data();
@@ -549,45 +581,41 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
   return worst;
 }
 
-[[gnu::always_inline]] inline void ForceKernel::body_forces(const GrainState& s, const Vec3& v_eval,
-                                                            const Vec3& w_eval, std::size_t k, Vec3& f,
-                                                            Vec3& tq) const {
-  const double m = s.mass[k];
-  const double rho_f = scene_.fluid.density;
-  const double eta = scene_.fluid.viscosity;
-  f = (rho_f > 0.0 ? m * (1.0 - rho_f / s.density[k]) : m) * scene_.gravity;
-  tq = Vec3{};
-  if (eta > 0.0) {
-    if (!drag_.empty() && shaped_[k]) {
-      f += drag_force(s.orientation[k], drag_[k], v_eval);
-      tq += drag_torque(s.orientation[k], drag_[k], w_eval);
-      return;
-    }
-    const double r = s.radius[k];
-    f -= (6.0 * kPi * eta * r) * v_eval;
-    tq -= (8.0 * kPi * eta * r * r * r) * w_eval;
+namespace {
+
+/// Gravity (less buoyancy) and, in a fluid, Stokes drag and torque of sphere
+/// k at velocities vk, wk: the start of its sums.
+[[gnu::always_inline]] inline GrainSum sphere_body_forces(const SphereGrainView& v, std::size_t k, const Vec3& vk,
+                                                          const Vec3& wk) {
+  GrainSum g;
+  const double m = v.mass[k];
+  g.f = (v.rho_f > 0.0 ? m * (1.0 - v.rho_f / v.density[k]) : m) * v.gravity;
+  if (v.eta > 0.0) {
+    const double r = v.radius[k];
+    g.f -= (6.0 * kPi * v.eta * r) * vk;
+    g.tq -= (8.0 * kPi * v.eta * r * r * r) * wk;
   }
+  return g;
 }
 
-[[gnu::always_inline]] inline double ForceKernel::wall_forces(const GrainState& s, const Vec3& v_eval,
-                                                              const Vec3& w_eval, double dt, bool update,
-                                                              std::size_t k, Vec3& f, Vec3& tq, double inv_mass) {
-  const std::size_t n = s.size();
-  const std::size_t nw = scene_.walls.size();
-  const double r = s.radius[k];
-  const double h = 0.5 * dt;
-  double worst = 0.0;
-  for (std::size_t w = 0; w < nw; ++w) {
-    const Wall& wall = scene_.walls[w];
-    const std::size_t slot = w * n + k;
-    const bool was_touching = walls.flags[slot] & kTouching;
+/// The wall contacts of sphere k (velocities vk, wk at the evaluation time),
+/// added to its sums in scene order.
+[[gnu::always_inline]] inline GrainSum sphere_wall_forces(const SphereGrainView& v, std::size_t k, const Vec3& vk,
+                                                          const Vec3& wk, GrainSum g) {
+  const double r = v.radius[k];
+  const Vec3 x = v.pos[k];
+  for (std::size_t w = 0; w < v.nw; ++w) {
+    const Wall& wall = v.wall[w];
+    const std::size_t slot = w * v.n + k;
+    const std::uint8_t flags = v.wflags[slot];
+    const bool was_touching = flags & kTouching;
     double delta;
     Vec3 nrm;  // unit normal from the grain centre towards the wall
     if (wall.kind == Wall::Kind::Plane) {
-      delta = r - dot(s.position[k] - wall.point, wall.normal);
+      delta = r - dot(x - wall.point, wall.normal);
       nrm = -wall.normal;
     } else {
-      const double dx = s.position[k].x - wall.point.x, dy = s.position[k].y - wall.point.y;
+      const double dx = x.x - wall.point.x, dy = x.y - wall.point.y;
       const double rho2 = dx * dx + dy * dy;
       const double inner = wall.radius - r;
       // Square-root-free rejection of grains clear of the cylinder. The same
@@ -596,7 +624,7 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
       // has just ended only needs its normal for the end event.
       if (inner > 0.0 && rho2 <= inner * inner) {
         delta = 0.0;
-        if (corrections_ && was_touching) {
+        if (v.corrections && was_touching) {
           const double rho = std::sqrt(rho2);
           nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
         }
@@ -607,58 +635,142 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
       }
     }
     if (delta <= 0.0) {
-      if (walls.flags[slot]) {
-        if (corrections_ && was_touching && !law_.clip_tensile) {
-          const EventConstants ev = EventConstants::make(law_, inv_mass, wall_damping_[k], dt);
-          const double j = contact_end_impulse(law_, ev, walls.overlap[slot], -dot(s.velocity[k], nrm),
-                                               -dot(v_eval, nrm), h);
-          if (j != 0.0) note_impulse(wall_impulses_, k, -1, -j * nrm);
+      if (flags) {
+        if (v.corrections && was_touching && !v.law.clip_tensile) {
+          const EventConstants ev = EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt);
+          const double j =
+              contact_end_impulse(v.law, ev, v.woverlap[slot], -dot(v.vel[k], nrm), -dot(vk, nrm), v.h);
+          if (j != 0.0) push_impulse(*v.impulses, k, -1, -j * nrm);
         }
-        walls.open(slot);
+        // The contact has opened: drop its history (WallContacts::open).
+        v.wspring[slot] = Vec3{};
+        v.wflags[slot] = 0;
+        v.woverlap[slot] = 0.0;
+        if (v.wwarm != nullptr) v.wwarm[slot] = ContactWarmStart{};
       }
       continue;
     }
-    worst = std::max(worst, delta);
+    g.worst = std::max(g.worst, delta);
     const double lever = r - 0.5 * delta;
     // Wall at rest: velocity of the wall relative to the grain's contact point.
-    const Vec3 vrel_mid = -(s.velocity[k] + lever * cross(s.angular_velocity[k], nrm));
-    const Vec3 vrel = -(v_eval + lever * cross(w_eval, nrm));
+    const Vec3 vrel_mid = -(v.vel[k] + lever * cross(v.omg[k], nrm));
+    const Vec3 vrel = -(vk + lever * cross(wk, nrm));
     double vn_start = 0.0, p_start = 0.0;
-    const bool start = corrections_ && !was_touching &&
-                       contact_start(EventConstants::make(law_, inv_mass, wall_damping_[k], dt), delta,
+    const bool start = v.corrections && !was_touching &&
+                       contact_start(EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt), delta,
                                      dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
-    const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt,
-                                             walls.spring[slot], update, start ? &vn_start : nullptr);
-    if (start) note_impulse(wall_impulses_, k, -1, -contact_start_impulse(p_start, cf.normal, h) * nrm);
-    f += cf.force;
-    tq += lever * cross(nrm, cf.tangential);
-    walls.force[slot] = cf.force;
-    walls.overlap[slot] = delta;
-    walls.normal[slot] = nrm;
-    walls.flags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+    const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.wall_damping[k], v.dt,
+                                             v.wspring[slot], v.update, start ? &vn_start : nullptr);
+    if (start) push_impulse(*v.impulses, k, -1, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
+    g.f += cf.force;
+    g.tq += lever * cross(nrm, cf.tangential);
+    v.wforce[slot] = cf.force;
+    v.woverlap[slot] = delta;
+    v.wnormal[slot] = nrm;
+    v.wflags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
   }
-  return worst;
+  return g;
+}
+
+/// Add sphere k's pair contributions to its sums in ascending pair index:
+/// the pairs where it is j (all with i < k), then its own run as i. With
+/// kSkipOpen, pairs not touching are skipped; without, added as they are. An
+/// open pair's slots hold exact +0.0 (force, moment, overlap), and a running
+/// sum that starts from +0.0 (the body force; gravity's zero components are
+/// normalised to +0.0) is unchanged bit for bit by adding ±0.0: both give
+/// the same bits, which do not depend on which open pairs the Verlet list
+/// holds. Skipping wins while few listed pairs touch (falling grains: the
+/// branch predicts well), adding everything branch-free wins in a packing.
+template <bool kSkipOpen>
+[[gnu::always_inline]] inline GrainSum sphere_pair_sums(const PairList& pl, std::size_t k, double rk, GrainSum g) {
+  const std::uint32_t* const j_pair = pl.j_pair.data();
+  const Vec3* const pf = pl.force.data();
+  const Vec3* const pm = pl.moment.data();
+  const double* const pov = pl.overlap.data();
+  const std::uint8_t* const pfl = pl.flags.data();
+  Vec3 f = g.f, tq = g.tq;
+  for (std::uint32_t e = pl.j_start[k], end = pl.j_start[k + 1]; e < end; ++e) {
+    const std::uint32_t p = j_pair[e];
+    if (kSkipOpen && !(pfl[p] & kTouching)) continue;
+    // Lever arm R - δ/2, recomputed exactly as the pair kernel computes it.
+    const double lever = rk - 0.5 * pov[p];
+    f -= pf[p];
+    tq += lever * pm[p];
+  }
+  for (std::uint32_t p = pl.i_start[k], end = pl.i_start[k + 1]; p < end; ++p) {
+    if (kSkipOpen && !(pfl[p] & kTouching)) continue;
+    const double lever = rk - 0.5 * pov[p];
+    f += pf[p];
+    tq += lever * pm[p];
+  }
+  g.f = f;
+  g.tq = tq;
+  return g;
+}
+
+}  // namespace
+
+SphereGrainView ForceKernel::sphere_grain_view(GrainState& s, const double* im, double dt, bool update) {
+  SphereGrainView v;
+  v.pos = s.position.data();
+  v.vel = s.velocity.data();
+  v.omg = s.angular_velocity.data();
+  v.radius = s.radius.data();
+  v.mass = s.mass.data();
+  v.density = s.density.data();
+  v.im = im;
+  v.wall_damping = wall_damping_.data();
+  v.wall = scene_.walls.data();
+  v.nw = scene_.walls.size();
+  v.n = walls.n;
+  v.wspring = walls.spring.data();
+  v.wforce = walls.force.data();
+  v.wnormal = walls.normal.data();
+  v.woverlap = walls.overlap.data();
+  v.wflags = walls.flags.data();
+  v.wwarm = walls.warm.empty() ? nullptr : walls.warm.data();
+  v.law = law_;
+  v.gravity = scene_.gravity;
+  v.rho_f = scene_.fluid.density;
+  v.eta = scene_.fluid.viscosity;
+  v.dt = dt;
+  v.h = 0.5 * dt;
+  v.update = update;
+  v.corrections = corrections_;
+  v.impulses = &wall_impulses_;
+  return v;
 }
 
 void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, double dt, bool update) {
   const std::size_t n = s.size();
+  const bool par = n >= scene_.parallel_min_grains;
   VelocityPredictor pred = pred_in;
-  if (any_shaped_ && pred.predict) {
-    // The same values pred.w(k) would give, computed once per grain.
+  // Velocities at the evaluation time as arrays: the caller's, the state's
+  // (a pure evaluation), or computed here once per grain (the same values
+  // pred.v(k) and pred.w(k) give).
+  if (!pred.predict) {
+    pred.v_eval = pred.vel;
+    pred.w_eval = pred.omg;
+  } else if (pred.v_eval == nullptr || pred.w_eval == nullptr) {
+    v_eval_.resize(n);
     w_eval_.resize(n);
-    const bool par_w = n >= scene_.parallel_min_grains;
-#pragma omp parallel for schedule(static) if (par_w)
-    for (std::size_t k = 0; k < n; ++k) w_eval_[k] = pred_in.w(k);
+#pragma omp parallel for schedule(static) if (par)
+    for (std::size_t k = 0; k < n; ++k) {
+      v_eval_[k] = pred_in.v(k);
+      w_eval_[k] = pred_in.w(k);
+    }
+    pred.v_eval = v_eval_.data();
     pred.w_eval = w_eval_.data();
   }
+  const Vec3* const ve = pred.v_eval;
+  const Vec3* const we = pred.w_eval;
   const std::size_t np = pairs.size();
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
   double worst = 0.0;
-  const bool par_lists = n >= scene_.parallel_min_grains;
   corrections_ = scene_.integration.contact_corrections && update && pred.predict && pred.im != nullptr;
   {
-    const std::size_t nt = static_cast<std::size_t>(par_lists ? omp_get_max_threads() : 1);
+    const std::size_t nt = static_cast<std::size_t>(par ? omp_get_max_threads() : 1);
     if (pair_impulses_.size() < nt) {
       // Room for a layer of grains landing at once; beyond it a list grows
       // (amortised, and kept for later steps).
@@ -678,17 +790,19 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // ascending pair index, then its walls in scene order. No reductions over
   // forces, no atomics: identical bits for any thread count. (A serial
   // variant that scatters pair forces directly in pair order gives the same
-  // bits but measured 40% slower on the benchmark scene, so there is one path.)
-  const bool par = n >= scene_.parallel_min_grains;
+  // bits but measured no faster on the benchmark scene, so there is one path.)
   std::int64_t touching = 0;  // an integer sum: exact in any order
   if (!any_shaped_) {
-#pragma omp parallel for schedule(static) reduction(max : worst) reduction(+ : touching) if (par)
-    for (std::size_t p = 0; p < np; ++p) {
-      const PairResult r = evaluate_pair(s, pred, dt, update, p);
-      if (!r.touching) continue;
-      ++touching;
-      worst = std::max(worst, r.overlap);
-      pairs.moment[p] = r.moment;
+#pragma omp parallel if (par)
+    {
+      const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
+#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching)
+      for (std::size_t p = 0; p < np; ++p) {
+        double delta = 0.0;
+        if (!sphere_pair(v, p, delta)) continue;
+        ++touching;
+        worst = std::max(worst, delta);
+      }
     }
   } else {
     // Scenes with non-spherical grains: pairs with a shaped member go through
@@ -696,78 +810,94 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
     // torques per member like the shaped pairs do.
     const int nt = par ? omp_get_max_threads() : 1;
     thread_counters_.assign(static_cast<std::size_t>(nt), NarrowPhaseCounters{});
-#pragma omp parallel for schedule(static) reduction(max : worst) reduction(+ : touching) if (par)
-    for (std::size_t p = 0; p < np; ++p) {
-      const std::uint32_t a = pairs.i[p], b = pairs.j[p];
-      PairResult r;
-      if (shaped_[a] | shaped_[b]) {
-        r = evaluate_shaped_pair(s, pred, dt, update, p, thread_counters_[static_cast<std::size_t>(omp_get_thread_num())]);
-      } else {
-        r = evaluate_pair(s, pred, dt, update, p);
-        if (r.touching) {
-          pairs.torque_i[p] = (s.radius[a] - 0.5 * r.overlap) * r.moment;
-          pairs.torque_j[p] = (s.radius[b] - 0.5 * r.overlap) * r.moment;
-        } else if (!(pairs.torque_i[p] == Vec3{}) || !(pairs.torque_j[p] == Vec3{})) {
-          pairs.torque_i[p] = Vec3{};
-          pairs.torque_j[p] = Vec3{};
+#pragma omp parallel if (par)
+    {
+      const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
+#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching)
+      for (std::size_t p = 0; p < np; ++p) {
+        const std::uint32_t a = pairs.i[p], b = pairs.j[p];
+        double delta = 0.0;
+        if (shaped_[a] | shaped_[b]) {
+          const PairResult r = evaluate_shaped_pair(
+              s, pred, dt, update, p, thread_counters_[static_cast<std::size_t>(omp_get_thread_num())]);
+          if (!r.touching) continue;
+          delta = r.overlap;
+        } else if (sphere_pair(v, p, delta)) {
+          pairs.torque_i[p] = (s.radius[a] - 0.5 * delta) * pairs.moment[p];
+          pairs.torque_j[p] = (s.radius[b] - 0.5 * delta) * pairs.moment[p];
+        } else {
+          if (!(pairs.torque_i[p] == Vec3{}) || !(pairs.torque_j[p] == Vec3{})) {
+            pairs.torque_i[p] = Vec3{};
+            pairs.torque_j[p] = Vec3{};
+          }
+          continue;
         }
+        ++touching;
+        worst = std::max(worst, delta);
       }
-      if (!r.touching) continue;
-      ++touching;
-      worst = std::max(worst, r.overlap);
     }
   }
   // Fewer than 40% of the listed pairs touching: skip open pairs in the gather.
   const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(np);
-#pragma omp parallel for schedule(static) reduction(max : worst) if (par)
-  for (std::size_t k = 0; k < n; ++k) {
-    // Predicted velocities of grain k, read before force[k] is overwritten below.
-    const Vec3 vk = pred.v(k), wk = pred.w(k);
-    Vec3 f, tq;
-    body_forces(s, vk, wk, k, f, tq);
-    // An open pair's slots hold exact +0.0 (force, moment, overlap), and a
-    // running sum that starts from +0.0 (the body force; gravity's zero
-    // components are normalised to +0.0) is unchanged bit for bit by adding
-    // ±0.0. So open pairs may be skipped or added: the bits are the same, and
-    // they do not depend on which open pairs the Verlet list holds. Skipping
-    // wins while few listed pairs touch (the branch predicts well: falling
-    // grains), adding everything branch-free wins in a packing. (-1.0) * F is
-    // exact, and f + (-F) is f - F bit for bit.
-    const double rk = s.radius[k];
+#pragma omp parallel if (par)
+  {
+    const SphereGrainView v = sphere_grain_view(s, corrections_ ? pred.im : nullptr, dt, update);
     if (!any_shaped_) {
-      for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
-        const std::uint32_t code = pairs.grain_entry[e];
-        const std::uint32_t p = code >> 1;
-        if (sparse && !(pairs.flags[p] & kTouching)) continue;
-        const double sign = 1.0 - 2.0 * static_cast<double>(code & 1u);
-        // Lever arm R - δ/2, recomputed exactly as the pair kernel computes it.
-        const double lever = rk - 0.5 * pairs.overlap[p];
-        f += sign * pairs.force[p];
-        tq += lever * pairs.moment[p];
+#pragma omp for schedule(static) reduction(max : worst)
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec3 vk = ve[k], wk = we[k];
+        GrainSum g = sphere_body_forces(v, k, vk, wk);
+        g = sparse ? sphere_pair_sums<true>(pairs, k, v.radius[k], g) : sphere_pair_sums<false>(pairs, k, v.radius[k], g);
+        g = sphere_wall_forces(v, k, vk, wk, g);
+        worst = std::max(worst, g.worst);
+        force[k] = g.f;
+        torque[k] = g.tq;
       }
-      worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq, corrections_ ? pred.im[k] : 0.0));
     } else {
-      for (std::uint32_t e = pairs.grain_start[k]; e < pairs.grain_start[k + 1]; ++e) {
-        const std::uint32_t code = pairs.grain_entry[e];
-        const std::uint32_t p = code >> 1;
-        if (!(pairs.flags[p] & kTouching)) continue;
-        if (code & 1u) {
-          f -= pairs.force[p];
-          tq += pairs.torque_j[p];
+      const Vec3* const pf = pairs.force.data();
+      const std::uint8_t* const pfl = pairs.flags.data();
+      const Vec3* const ti = pairs.torque_i.data();
+      const Vec3* const tj = pairs.torque_j.data();
+#pragma omp for schedule(static) reduction(max : worst)
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec3 vk = ve[k], wk = we[k];
+        GrainSum g;
+        if (shaped_[k]) {
+          const double m = v.mass[k];
+          g.f = (v.rho_f > 0.0 ? m * (1.0 - v.rho_f / v.density[k]) : m) * v.gravity;
+          if (v.eta > 0.0) {
+            g.f += drag_force(s.orientation[k], drag_[k], vk);
+            g.tq += drag_torque(s.orientation[k], drag_[k], wk);
+          }
         } else {
-          f += pairs.force[p];
-          tq += pairs.torque_i[p];
+          g = sphere_body_forces(v, k, vk, wk);
         }
-      }
-      if (shaped_[k]) {
-        NarrowPhaseCounters& c = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
-        worst = std::max(worst, shaped_wall_forces(s, vk, wk, dt, update, k, f, tq, c));
-      } else {
-        worst = std::max(worst, wall_forces(s, vk, wk, dt, update, k, f, tq, corrections_ ? pred.im[k] : 0.0));
+        // Ascending pair index, open pairs skipped (see sphere_pair_sums).
+        for (std::uint32_t e = pairs.j_start[k]; e < pairs.j_start[k + 1]; ++e) {
+          const std::uint32_t p = pairs.j_pair[e];
+          if (!(pfl[p] & kTouching)) continue;
+          g.f -= pf[p];
+          g.tq += tj[p];
+        }
+        for (std::uint32_t p = pairs.i_start[k]; p < pairs.i_start[k + 1]; ++p) {
+          if (!(pfl[p] & kTouching)) continue;
+          g.f += pf[p];
+          g.tq += ti[p];
+        }
+        if (shaped_[k]) {
+          NarrowPhaseCounters& c = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
+          Vec3 f = g.f, tq = g.tq;
+          g.worst = shaped_wall_forces(s, vk, wk, dt, update, k, f, tq, c);
+          g.f = f;
+          g.tq = tq;
+        } else {
+          g = sphere_wall_forces(v, k, vk, wk, g);
+        }
+        worst = std::max(worst, g.worst);
+        force[k] = g.f;
+        torque[k] = g.tq;
       }
     }
-    force[k] = f;
-    torque[k] = tq;
   }
   max_overlap_fraction_ = worst / rmin_;
   if (any_shaped_)

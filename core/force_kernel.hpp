@@ -27,8 +27,14 @@ struct PairList {
   std::vector<Vec3> moment;          ///< n × F_t per pair: torque on i is (R_i - δ/2) moment, on j (R_j - δ/2) moment
   std::vector<double> overlap;       ///< δ (0 when not touching)
   std::vector<std::uint8_t> flags;   ///< ContactFlag bits
-  std::vector<std::uint32_t> grain_start; ///< CSR offsets, size n+1
-  std::vector<std::uint32_t> grain_entry; ///< pair index << 1 | (grain is j)
+  /// Pairs with i == k are the contiguous run [i_start[k], i_start[k+1]) (the
+  /// list is sorted by i); size n+1.
+  std::vector<std::uint32_t> i_start;
+  /// CSR of the pairs in which grain k is j, ascending: j_pair[j_start[k] ..
+  /// j_start[k+1]). Every such pair has i < k, so its index is below all of
+  /// k's i-side pairs: the j side then the i side is ascending pair order.
+  std::vector<std::uint32_t> j_start;
+  std::vector<std::uint32_t> j_pair;  ///< see j_start
   std::vector<Vec3> reference;       ///< positions at the last build
   // Scenes with non-spherical grains only (empty otherwise): torques on each
   // member (the lever arms are not along the normal), the contact normal, and
@@ -101,11 +107,21 @@ struct VelocityPredictor {
   const std::uint8_t* shaped = nullptr;
   const Quat* q = nullptr;               ///< orientations (with `shaped`)
   const Vec3* principal = nullptr;       ///< principal moments (with `shaped`)
+  /// Precomputed velocities at the evaluation time, optional (Engine::step
+  /// fills them in its drift pass, with the same arithmetic as the formula in
+  /// v(), so they give the same bits and save the hot loop four loads and
+  /// nine flops per pair member).
+  const Vec3* v_eval = nullptr;
   /// Velocity of grain k at the evaluation time.
-  Vec3 v(std::size_t k) const { return predict ? vel[k] + h * (frc[k] * im[k]) : vel[k]; }
-  /// Precomputed angular velocities at the evaluation time (set by the kernel
-  /// in scenes with non-spherical grains, where the prediction needs the
-  /// inertia tensor: once per grain instead of once per contact).
+  Vec3 v(std::size_t k) const {
+    if (!predict) return vel[k];
+    if (v_eval != nullptr) return v_eval[k];
+    return vel[k] + h * (frc[k] * im[k]);
+  }
+  /// Precomputed angular velocities at the evaluation time, optional, like
+  /// v_eval (set by Engine::step, or by the kernel in scenes with
+  /// non-spherical grains, where the prediction needs the inertia tensor:
+  /// once per grain instead of once per contact).
   const Vec3* w_eval = nullptr;
   /// Angular velocity of grain k at the evaluation time.
   Vec3 w(std::size_t k) const {
@@ -116,6 +132,91 @@ struct VelocityPredictor {
   }
   /// h I_lab⁻¹ τ for a non-spherical grain (out of line: the sphere path stays small).
   Vec3 tensor_step(std::size_t k) const;
+};
+
+/// Minimum-image form of a separation d in a box periodic in x (lx > 0) and
+/// y (ly > 0; 0 means not periodic). Branches instead of round(): exact, and
+/// grains are wrapped every step so |d| < L always holds.
+[[gnu::always_inline]] inline Vec3 minimum_image(Vec3 d, double lx, double ly) {
+  if (lx > 0) {
+    if (d.x > 0.5 * lx) d.x -= lx;
+    else if (d.x < -0.5 * lx) d.x += lx;
+  }
+  if (ly > 0) {
+    if (d.y > 0.5 * ly) d.y -= ly;
+    else if (d.y < -0.5 * ly) d.y += ly;
+  }
+  return d;
+}
+
+/// Raw pointers and constants of one sphere pair pass (force_kernel.cpp),
+/// copied into a local by each thread. Why not read them through the kernel
+/// and its vectors: a store to a flag byte may alias anything, so the
+/// compiler would reload every vector's data pointer and every law constant
+/// after each one; a local whose address never escapes cannot be aliased.
+struct SpherePairView {
+  const std::uint32_t* i = nullptr;   ///< pair member i
+  const std::uint32_t* j = nullptr;   ///< pair member j
+  const Vec3* pos = nullptr;          ///< positions
+  const double* radius = nullptr;     ///< radii
+  const Vec3* vel = nullptr;          ///< half-step velocities (spring increments)
+  const Vec3* omg = nullptr;          ///< half-step angular velocities
+  const Vec3* ve = nullptr;           ///< velocities at the evaluation time (dashpots)
+  const Vec3* we = nullptr;           ///< angular velocities at the evaluation time
+  const double* im = nullptr;         ///< 1/m (contact events)
+  Vec3* spring = nullptr;             ///< ξ_t per pair
+  const double* damping = nullptr;    ///< C_n per pair
+  Vec3* force = nullptr;              ///< force on i per pair
+  Vec3* moment = nullptr;             ///< n × F_t per pair
+  double* overlap = nullptr;          ///< δ per pair
+  std::uint8_t* flags = nullptr;      ///< ContactFlag bits per pair
+  LawConstants law;                   ///< contact law
+  double lx = 0, ly = 0;              ///< periodic lengths (0: not periodic)
+  double dt = 0;                      ///< time step [s]
+  double h = 0;                       ///< dt / 2 (contact events)
+  bool update = false;                ///< advance the springs (a step, not a pure evaluation)
+  bool corrections = false;           ///< contact events on
+  std::vector<std::vector<ContactImpulse>>* impulses = nullptr;  ///< per-thread event lists
+};
+
+/// Raw pointers and constants of the per-grain pass for spheres: body force,
+/// drag and wall contacts of one grain (force_kernel.cpp), copied into a local
+/// by each thread for the reason given at SpherePairView.
+struct SphereGrainView {
+  const Vec3* pos = nullptr;          ///< positions
+  const Vec3* vel = nullptr;          ///< half-step velocities
+  const Vec3* omg = nullptr;          ///< half-step angular velocities
+  const double* radius = nullptr;     ///< radii
+  const double* mass = nullptr;       ///< masses
+  const double* density = nullptr;    ///< grain densities
+  const double* im = nullptr;         ///< 1/m (contact events; null without them)
+  const double* wall_damping = nullptr;  ///< C_n of a wall contact per grain
+  const Wall* wall = nullptr;         ///< the scene's walls
+  std::size_t nw = 0;                 ///< number of walls
+  std::size_t n = 0;                  ///< grains per wall row
+  Vec3* wspring = nullptr;            ///< wall ξ_t, [wall][grain]
+  Vec3* wforce = nullptr;             ///< wall contact force on the grain
+  Vec3* wnormal = nullptr;            ///< wall contact normal
+  double* woverlap = nullptr;         ///< wall contact δ
+  std::uint8_t* wflags = nullptr;     ///< wall contact flags
+  ContactWarmStart* wwarm = nullptr;  ///< wall warm starts (null in sphere scenes)
+  LawConstants law;                   ///< contact law
+  Vec3 gravity;                       ///< g
+  double rho_f = 0;                   ///< fluid density
+  double eta = 0;                     ///< fluid viscosity
+  double dt = 0;                      ///< time step [s]
+  double h = 0;                       ///< dt / 2
+  bool update = false;                ///< advance the springs
+  bool corrections = false;           ///< contact events on
+  std::vector<std::vector<ContactImpulse>>* impulses = nullptr;  ///< per-thread wall event lists
+};
+
+/// A grain's running force and torque sums, and the largest wall overlap met
+/// (passed by value through the inlined per-grain steps, so they stay in registers).
+struct GrainSum {
+  Vec3 f;              ///< force [N]
+  Vec3 tq;             ///< torque [N m]
+  double worst = 0.0;  ///< largest wall overlap [m]
 };
 
 /// Evaluates all forces of a scene on a GrainState.
@@ -181,19 +282,7 @@ class ForceKernel {
   void clear_narrow_phase_failures() { failures_.clear(); }
 
   /// Minimum-image form of a separation in the periodic directions.
-  Vec3 min_image(Vec3 d) const {
-    // Branches instead of round(): exact, and grains are wrapped every step so
-    // |d| < L always holds.
-    if (lx_ > 0) {
-      if (d.x > 0.5 * lx_) d.x -= lx_;
-      else if (d.x < -0.5 * lx_) d.x += lx_;
-    }
-    if (ly_ > 0) {
-      if (d.y > 0.5 * ly_) d.y -= ly_;
-      else if (d.y < -0.5 * ly_) d.y += ly_;
-    }
-    return d;
-  }
+  Vec3 min_image(Vec3 d) const { return minimum_image(d, lx_, ly_); }
 
   PairList pairs;        ///< grain–grain list and history
   WallContacts walls;    ///< grain–wall history
@@ -214,15 +303,9 @@ class ForceKernel {
   double shaped_wall_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, double dt, bool update,
                             std::size_t k, Vec3& f, Vec3& tq, NarrowPhaseCounters& counters);
   void note_failure(const NarrowPhaseFailure& f);
-  PairResult evaluate_pair(const GrainState& s, const VelocityPredictor& pred, double dt, bool update,
-                           std::size_t p);
-  void body_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, std::size_t k, Vec3& f,
-                   Vec3& tq) const;
-  double wall_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, double dt, bool update,
-                     std::size_t k, Vec3& f, Vec3& tq, double inv_mass);
-  /// Record a contact-event impulse in the calling thread's list.
-  static void note_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a, std::int64_t b,
-                           const Vec3& on_a);
+  SpherePairView sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
+                                  bool update);
+  SphereGrainView sphere_grain_view(GrainState& s, const double* im, double dt, bool update);
 
   Scene scene_;
   LawConstants law_;
@@ -243,7 +326,8 @@ class ForceKernel {
   std::vector<NarrowPhaseCounters> thread_counters_;
   NarrowPhaseCounters counters_;
   std::vector<NarrowPhaseFailure> failures_;
-  std::vector<Vec3> w_eval_;                   ///< predicted ω per grain (shaped scenes)
+  std::vector<Vec3> v_eval_;                   ///< predicted v per grain, when the caller gives none
+  std::vector<Vec3> w_eval_;                   ///< predicted ω per grain, when the caller gives none
   // Contact corrections (Integration::contact_corrections): the calibrated
   // C_n always; the events on for this compute() when time passes (a step,
   // not a pure evaluation). Events are rare, so each thread lists its own, in
