@@ -598,6 +598,48 @@ namespace {
   return g;
 }
 
+/// A wall contact of sphere k that touches (delta > 0) or has just opened
+/// (delta <= 0, flags set): its force added to the sums, or its history
+/// dropped. Out of line: only a few grains touch a wall, and keeping the
+/// contact law out of the per-grain loop keeps that loop in registers.
+[[gnu::noinline]] GrainSum sphere_wall_contact(const SphereGrainView& v, std::size_t k, std::size_t slot,
+                                               double delta, const Vec3& nrm, const Vec3& vk, const Vec3& wk,
+                                               GrainSum g) {
+  const bool was_touching = v.wflags[slot] & kTouching;
+  if (delta <= 0.0) {
+    if (v.corrections && was_touching && !v.law.clip_tensile) {
+      const EventConstants ev = EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt);
+      const double j = contact_end_impulse(v.law, ev, v.woverlap[slot], -dot(v.vel[k], nrm), -dot(vk, nrm), v.h);
+      if (j != 0.0) push_impulse(*v.impulses, k, -1, -j * nrm);
+    }
+    // The contact has opened: drop its history (WallContacts::open).
+    v.wspring[slot] = Vec3{};
+    v.wflags[slot] = 0;
+    v.woverlap[slot] = 0.0;
+    if (v.wwarm != nullptr) v.wwarm[slot] = ContactWarmStart{};
+    return g;
+  }
+  g.worst = std::max(g.worst, delta);
+  const double lever = v.radius[k] - 0.5 * delta;
+  // Wall at rest: velocity of the wall relative to the grain's contact point.
+  const Vec3 vrel_mid = -(v.vel[k] + lever * cross(v.omg[k], nrm));
+  const Vec3 vrel = -(vk + lever * cross(wk, nrm));
+  double vn_start = 0.0, p_start = 0.0;
+  const bool start = v.corrections && !was_touching &&
+                     contact_start(EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt), delta,
+                                   dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
+  const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.wall_damping[k], v.dt,
+                                           v.wspring[slot], v.update, start ? &vn_start : nullptr);
+  if (start) push_impulse(*v.impulses, k, -1, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
+  g.f += cf.force;
+  g.tq += lever * cross(nrm, cf.tangential);
+  v.wforce[slot] = cf.force;
+  v.woverlap[slot] = delta;
+  v.wnormal[slot] = nrm;
+  v.wflags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+  return g;
+}
+
 /// The wall contacts of sphere k (velocities vk, wk at the evaluation time),
 /// added to its sums in scene order.
 [[gnu::always_inline]] inline GrainSum sphere_wall_forces(const SphereGrainView& v, std::size_t k, const Vec3& vk,
@@ -608,11 +650,11 @@ namespace {
     const Wall& wall = v.wall[w];
     const std::size_t slot = w * v.n + k;
     const std::uint8_t flags = v.wflags[slot];
-    const bool was_touching = flags & kTouching;
     double delta;
     Vec3 nrm;  // unit normal from the grain centre towards the wall
     if (wall.kind == Wall::Kind::Plane) {
       delta = r - dot(x - wall.point, wall.normal);
+      if (delta <= 0.0 && !flags) continue;
       nrm = -wall.normal;
     } else {
       const double dx = x.x - wall.point.x, dy = x.y - wall.point.y;
@@ -623,51 +665,20 @@ namespace {
       // the touching state never depends on which path ran; a contact that
       // has just ended only needs its normal for the end event.
       if (inner > 0.0 && rho2 <= inner * inner) {
+        if (!flags) continue;
         delta = 0.0;
-        if (v.corrections && was_touching) {
+        if (v.corrections && (flags & kTouching)) {
           const double rho = std::sqrt(rho2);
           nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
         }
       } else {
         const double rho = std::sqrt(rho2);
         delta = rho + r - wall.radius;
+        if (delta <= 0.0 && !flags) continue;
         nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
       }
     }
-    if (delta <= 0.0) {
-      if (flags) {
-        if (v.corrections && was_touching && !v.law.clip_tensile) {
-          const EventConstants ev = EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt);
-          const double j =
-              contact_end_impulse(v.law, ev, v.woverlap[slot], -dot(v.vel[k], nrm), -dot(vk, nrm), v.h);
-          if (j != 0.0) push_impulse(*v.impulses, k, -1, -j * nrm);
-        }
-        // The contact has opened: drop its history (WallContacts::open).
-        v.wspring[slot] = Vec3{};
-        v.wflags[slot] = 0;
-        v.woverlap[slot] = 0.0;
-        if (v.wwarm != nullptr) v.wwarm[slot] = ContactWarmStart{};
-      }
-      continue;
-    }
-    g.worst = std::max(g.worst, delta);
-    const double lever = r - 0.5 * delta;
-    // Wall at rest: velocity of the wall relative to the grain's contact point.
-    const Vec3 vrel_mid = -(v.vel[k] + lever * cross(v.omg[k], nrm));
-    const Vec3 vrel = -(vk + lever * cross(wk, nrm));
-    double vn_start = 0.0, p_start = 0.0;
-    const bool start = v.corrections && !was_touching &&
-                       contact_start(EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt), delta,
-                                     dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
-    const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.wall_damping[k], v.dt,
-                                             v.wspring[slot], v.update, start ? &vn_start : nullptr);
-    if (start) push_impulse(*v.impulses, k, -1, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
-    g.f += cf.force;
-    g.tq += lever * cross(nrm, cf.tangential);
-    v.wforce[slot] = cf.force;
-    v.woverlap[slot] = delta;
-    v.wnormal[slot] = nrm;
-    v.wflags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
+    g = sphere_wall_contact(v, k, slot, delta, nrm, vk, wk, g);
   }
   return g;
 }
