@@ -299,7 +299,12 @@ void push_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a
 
 /// One sphere–sphere pair of the list: its force, moment, overlap and flags
 /// into its own slots (an open pair's slots to exact +0.0 once). Returns true
-/// when the pair touches, with its overlap in `delta_out`.
+/// when the pair touches, with its overlap in `delta_out`. With kScatter (one
+/// thread, pairs in ascending order), the pair's force and torques are added
+/// to its grains' running sums right away instead of its moment being
+/// stored for the per-grain gather: each grain then receives its pairs in
+/// ascending pair index, the gather's order, with the gather's arithmetic.
+template <bool kScatter>
 [[gnu::always_inline]] inline bool sphere_pair(const SpherePairView& v, std::size_t p, double& delta_out) {
   const std::uint32_t a = v.i[p], b = v.j[p];
   const Vec3 d = minimum_image(v.pos[b] - v.pos[a], v.lx, v.ly);
@@ -346,7 +351,16 @@ void push_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::size_t a
                                            v.update, start ? &vn_start : nullptr);
   if (start) push_impulse(*v.impulses, a, b, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
   v.force[p] = cf.force;
-  v.moment[p] = cross(nrm, cf.tangential);
+  const Vec3 moment = cross(nrm, cf.tangential);
+  if (kScatter) {
+    // The gather's lever R - δ/2 from the stored overlap is this la / lb.
+    v.gforce[a] += cf.force;
+    v.gtorque[a] += la * moment;
+    v.gforce[b] -= cf.force;
+    v.gtorque[b] += lb * moment;
+  } else {
+    v.moment[p] = moment;
+  }
   v.overlap[p] = delta;
   v.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
   delta_out = delta;
@@ -381,6 +395,8 @@ SpherePairView ForceKernel::sphere_pair_view(GrainState& s, const Vec3* ve, cons
   v.update = update;
   v.corrections = corrections_;
   v.impulses = &pair_impulses_;
+  v.gforce = s.force.data();
+  v.gtorque = s.torque.data();
   return v;
 }
 
@@ -799,18 +815,47 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // Pass 1 evaluates every pair into its own slot; pass 2 lets each grain
   // gather its sum in a fixed order: body force and drag, its pairs in
   // ascending pair index, then its walls in scene order. No reductions over
-  // forces, no atomics: identical bits for any thread count. (A serial
-  // variant that scatters pair forces directly in pair order gives the same
-  // bits but measured no faster on the benchmark scene, so there is one path.)
+  // forces, no atomics: identical bits for any thread count. On one thread
+  // the sphere path scatters instead (below): the same sums in the same
+  // order, one pair record (the moment) and one pass over the pairs fewer;
+  // tests/validation/determinism_test.cpp compares the two paths bit for bit.
   std::int64_t touching = 0;  // an integer sum: exact in any order
-  if (!any_shaped_) {
+  // One thread: the pair pass scatters into the grains' sums (sphere_pair's
+  // kScatter), which start from the body forces; the walls follow. Same
+  // order, same arithmetic, same bits as the gather below, without storing
+  // and re-reading a moment per pair.
+  const bool scatter = !any_shaped_ && (!par || omp_get_max_threads() == 1);
+  if (scatter) {
+    const SphereGrainView gv = sphere_grain_view(s, corrections_ ? pred.im : nullptr, dt, update);
+    for (std::size_t k = 0; k < n; ++k) {
+      const GrainSum g = sphere_body_forces(gv, k, ve[k], we[k]);
+      force[k] = g.f;
+      torque[k] = g.tq;
+    }
+    const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
+    for (std::size_t p = 0; p < np; ++p) {
+      double delta = 0.0;
+      if (!sphere_pair<true>(v, p, delta)) continue;
+      ++touching;
+      worst = std::max(worst, delta);
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      GrainSum g;
+      g.f = force[k];
+      g.tq = torque[k];
+      g = sphere_wall_forces(gv, k, ve[k], we[k], g);
+      worst = std::max(worst, g.worst);
+      force[k] = g.f;
+      torque[k] = g.tq;
+    }
+  } else if (!any_shaped_) {
 #pragma omp parallel if (par)
     {
       const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
 #pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching)
       for (std::size_t p = 0; p < np; ++p) {
         double delta = 0.0;
-        if (!sphere_pair(v, p, delta)) continue;
+        if (!sphere_pair<false>(v, p, delta)) continue;
         ++touching;
         worst = std::max(worst, delta);
       }
@@ -833,7 +878,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
               s, pred, dt, update, p, thread_counters_[static_cast<std::size_t>(omp_get_thread_num())]);
           if (!r.touching) continue;
           delta = r.overlap;
-        } else if (sphere_pair(v, p, delta)) {
+        } else if (sphere_pair<false>(v, p, delta)) {
           pairs.torque_i[p] = (s.radius[a] - 0.5 * delta) * pairs.moment[p];
           pairs.torque_j[p] = (s.radius[b] - 0.5 * delta) * pairs.moment[p];
         } else {
@@ -850,8 +895,8 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   }
   // Fewer than 40% of the listed pairs touching: skip open pairs in the gather.
   const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(np);
-#pragma omp parallel if (par)
-  {
+#pragma omp parallel if (par && !scatter)
+  if (!scatter) {
     const SphereGrainView v = sphere_grain_view(s, corrections_ ? pred.im : nullptr, dt, update);
     if (!any_shaped_) {
 #pragma omp for schedule(static) reduction(max : worst)

@@ -177,6 +177,8 @@ struct SpherePairView {
   bool update = false;                ///< advance the springs (a step, not a pure evaluation)
   bool corrections = false;           ///< contact events on
   std::vector<std::vector<ContactImpulse>>* impulses = nullptr;  ///< per-thread event lists
+  Vec3* gforce = nullptr;             ///< grain forces (the one-thread scatter only)
+  Vec3* gtorque = nullptr;            ///< grain torques (the one-thread scatter only)
 };
 
 /// Raw pointers and constants of the per-grain pass for spheres: body force,
