@@ -615,12 +615,16 @@ namespace {
 }
 
 /// A wall contact of sphere k that touches (delta > 0) or has just opened
-/// (delta <= 0, flags set): its force added to the sums, or its history
-/// dropped. Out of line: only a few grains touch a wall, and keeping the
-/// contact law out of the per-grain loop keeps that loop in registers.
-[[gnu::noinline]] GrainSum sphere_wall_contact(const SphereGrainView& v, std::size_t k, std::size_t slot,
-                                               double delta, const Vec3& nrm, const Vec3& vk, const Vec3& wk,
-                                               GrainSum g) {
+/// (delta <= 0, flags set), with unit normal (nx, ny, nz) from the grain
+/// towards the wall: its force and torque added to the grain's running sums
+/// in v.gforce / v.gtorque, or its history dropped. Out of line, and fed
+/// scalars only: few grains touch a wall, and the per-grain loop stays in
+/// registers (a Vec3 passed by reference or a sum passed by value would go
+/// through the stack for every grain).
+[[gnu::noinline]] void sphere_wall_contact(const SphereGrainView& v, std::size_t k, std::size_t slot, double delta,
+                                           double nx, double ny, double nz) {
+  const Vec3 nrm{nx, ny, nz};
+  const Vec3 vk = v.ve[k], wk = v.we[k];
   const bool was_touching = v.wflags[slot] & kTouching;
   if (delta <= 0.0) {
     if (v.corrections && was_touching && !v.law.clip_tensile) {
@@ -633,9 +637,8 @@ namespace {
     v.wflags[slot] = 0;
     v.woverlap[slot] = 0.0;
     if (v.wwarm != nullptr) v.wwarm[slot] = ContactWarmStart{};
-    return g;
+    return;
   }
-  g.worst = std::max(g.worst, delta);
   const double lever = v.radius[k] - 0.5 * delta;
   // Wall at rest: velocity of the wall relative to the grain's contact point.
   const Vec3 vrel_mid = -(v.vel[k] + lever * cross(v.omg[k], nrm));
@@ -647,56 +650,57 @@ namespace {
   const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.wall_damping[k], v.dt,
                                            v.wspring[slot], v.update, start ? &vn_start : nullptr);
   if (start) push_impulse(*v.impulses, k, -1, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
-  g.f += cf.force;
-  g.tq += lever * cross(nrm, cf.tangential);
+  v.gforce[k] += cf.force;
+  v.gtorque[k] += lever * cross(nrm, cf.tangential);
   v.wforce[slot] = cf.force;
   v.woverlap[slot] = delta;
   v.wnormal[slot] = nrm;
   v.wflags[slot] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
-  return g;
 }
 
-/// The wall contacts of sphere k (velocities vk, wk at the evaluation time),
-/// added to its sums in scene order.
-[[gnu::always_inline]] inline GrainSum sphere_wall_forces(const SphereGrainView& v, std::size_t k, const Vec3& vk,
-                                                          const Vec3& wk, GrainSum g) {
+/// The wall contacts of sphere k, added in scene order to its running sums
+/// (v.gforce[k], v.gtorque[k]: body force and pairs so far). Returns the
+/// largest wall overlap.
+[[gnu::always_inline]] inline double sphere_wall_forces(const SphereGrainView& v, std::size_t k) {
   const double r = v.radius[k];
   const Vec3 x = v.pos[k];
+  double worst = 0.0;
   for (std::size_t w = 0; w < v.nw; ++w) {
     const Wall& wall = v.wall[w];
     const std::size_t slot = w * v.n + k;
     const std::uint8_t flags = v.wflags[slot];
-    double delta;
-    Vec3 nrm;  // unit normal from the grain centre towards the wall
     if (wall.kind == Wall::Kind::Plane) {
-      delta = r - dot(x - wall.point, wall.normal);
+      const double delta = r - dot(x - wall.point, wall.normal);
       if (delta <= 0.0 && !flags) continue;
-      nrm = -wall.normal;
-    } else {
-      const double dx = x.x - wall.point.x, dy = x.y - wall.point.y;
-      const double rho2 = dx * dx + dy * dy;
-      const double inner = wall.radius - r;
-      // Square-root-free rejection of grains clear of the cylinder. The same
-      // test decides in every evaluation (a pure one after a restore too), so
-      // the touching state never depends on which path ran; a contact that
-      // has just ended only needs its normal for the end event.
-      if (inner > 0.0 && rho2 <= inner * inner) {
-        if (!flags) continue;
-        delta = 0.0;
-        if (v.corrections && (flags & kTouching)) {
-          const double rho = std::sqrt(rho2);
-          nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
-        }
-      } else {
+      worst = std::max(worst, delta);
+      sphere_wall_contact(v, k, slot, delta, -wall.normal.x, -wall.normal.y, -wall.normal.z);
+      continue;
+    }
+    const double dx = x.x - wall.point.x, dy = x.y - wall.point.y;
+    const double rho2 = dx * dx + dy * dy;
+    const double inner = wall.radius - r;
+    // Square-root-free rejection of grains clear of the cylinder. The same
+    // test decides in every evaluation (a pure one after a restore too), so
+    // the touching state never depends on which path ran; a contact that
+    // has just ended only needs its normal for the end event.
+    if (inner > 0.0 && rho2 <= inner * inner) {
+      if (!flags) continue;
+      Vec3 nrm;  // read only by the end event
+      if (v.corrections && (flags & kTouching)) {
         const double rho = std::sqrt(rho2);
-        delta = rho + r - wall.radius;
-        if (delta <= 0.0 && !flags) continue;
         nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
       }
+      sphere_wall_contact(v, k, slot, 0.0, nrm.x, nrm.y, nrm.z);
+      continue;
     }
-    g = sphere_wall_contact(v, k, slot, delta, nrm, vk, wk, g);
+    const double rho = std::sqrt(rho2);
+    const double delta = rho + r - wall.radius;
+    if (delta <= 0.0 && !flags) continue;
+    worst = std::max(worst, delta);
+    const Vec3 nrm = rho > 0.0 ? Vec3{dx, dy, 0.0} * (1.0 / rho) : Vec3{1, 0, 0};
+    sphere_wall_contact(v, k, slot, delta, nrm.x, nrm.y, nrm.z);
   }
-  return g;
+  return worst;
 }
 
 /// Add sphere k's pair contributions to its sums in ascending pair index:
@@ -737,11 +741,16 @@ template <bool kSkipOpen>
 
 }  // namespace
 
-SphereGrainView ForceKernel::sphere_grain_view(GrainState& s, const double* im, double dt, bool update) {
+SphereGrainView ForceKernel::sphere_grain_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im,
+                                               double dt, bool update) {
   SphereGrainView v;
   v.pos = s.position.data();
   v.vel = s.velocity.data();
   v.omg = s.angular_velocity.data();
+  v.ve = ve;
+  v.we = we;
+  v.gforce = s.force.data();
+  v.gtorque = s.torque.data();
   v.radius = s.radius.data();
   v.mass = s.mass.data();
   v.density = s.density.data();
@@ -826,7 +835,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // and re-reading a moment per pair.
   const bool scatter = !any_shaped_ && (!par || omp_get_max_threads() == 1);
   if (scatter) {
-    const SphereGrainView gv = sphere_grain_view(s, corrections_ ? pred.im : nullptr, dt, update);
+    const SphereGrainView gv = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
     for (std::size_t k = 0; k < n; ++k) {
       const GrainSum g = sphere_body_forces(gv, k, ve[k], we[k]);
       force[k] = g.f;
@@ -839,15 +848,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
       ++touching;
       worst = std::max(worst, delta);
     }
-    for (std::size_t k = 0; k < n; ++k) {
-      GrainSum g;
-      g.f = force[k];
-      g.tq = torque[k];
-      g = sphere_wall_forces(gv, k, ve[k], we[k], g);
-      worst = std::max(worst, g.worst);
-      force[k] = g.f;
-      torque[k] = g.tq;
-    }
+    for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, sphere_wall_forces(gv, k));
   } else if (!any_shaped_) {
 #pragma omp parallel if (par)
     {
@@ -897,17 +898,16 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(np);
 #pragma omp parallel if (par && !scatter)
   if (!scatter) {
-    const SphereGrainView v = sphere_grain_view(s, corrections_ ? pred.im : nullptr, dt, update);
+    const SphereGrainView v = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
     if (!any_shaped_) {
 #pragma omp for schedule(static) reduction(max : worst)
       for (std::size_t k = 0; k < n; ++k) {
         const Vec3 vk = ve[k], wk = we[k];
         GrainSum g = sphere_body_forces(v, k, vk, wk);
         g = sparse ? sphere_pair_sums<true>(pairs, k, v.radius[k], g) : sphere_pair_sums<false>(pairs, k, v.radius[k], g);
-        g = sphere_wall_forces(v, k, vk, wk, g);
-        worst = std::max(worst, g.worst);
         force[k] = g.f;
         torque[k] = g.tq;
+        worst = std::max(worst, sphere_wall_forces(v, k));
       }
     } else {
       const Vec3* const pf = pairs.force.data();
@@ -943,15 +943,14 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
         if (shaped_[k]) {
           NarrowPhaseCounters& c = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
           Vec3 f = g.f, tq = g.tq;
-          g.worst = shaped_wall_forces(s, vk, wk, dt, update, k, f, tq, c);
-          g.f = f;
-          g.tq = tq;
+          worst = std::max(worst, shaped_wall_forces(s, vk, wk, dt, update, k, f, tq, c));
+          force[k] = f;
+          torque[k] = tq;
         } else {
-          g = sphere_wall_forces(v, k, vk, wk, g);
+          force[k] = g.f;
+          torque[k] = g.tq;
+          worst = std::max(worst, sphere_wall_forces(v, k));
         }
-        worst = std::max(worst, g.worst);
-        force[k] = g.f;
-        torque[k] = g.tq;
       }
     }
   }

@@ -188,6 +188,10 @@ struct SphereGrainView {
   const Vec3* pos = nullptr;          ///< positions
   const Vec3* vel = nullptr;          ///< half-step velocities
   const Vec3* omg = nullptr;          ///< half-step angular velocities
+  const Vec3* ve = nullptr;           ///< velocities at the evaluation time
+  const Vec3* we = nullptr;           ///< angular velocities at the evaluation time
+  Vec3* gforce = nullptr;             ///< grain forces: the running sums the walls add to
+  Vec3* gtorque = nullptr;            ///< grain torques: the running sums the walls add to
   const double* radius = nullptr;     ///< radii
   const double* mass = nullptr;       ///< masses
   const double* density = nullptr;    ///< grain densities
@@ -307,7 +311,8 @@ class ForceKernel {
   void note_failure(const NarrowPhaseFailure& f);
   SpherePairView sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
                                   bool update);
-  SphereGrainView sphere_grain_view(GrainState& s, const double* im, double dt, bool update);
+  SphereGrainView sphere_grain_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
+                                    bool update);
 
   Scene scene_;
   LawConstants law_;
