@@ -35,18 +35,19 @@ struct ContactForce {
 ///  cn       normal damping C_n = 2 ζ sqrt(m* k_n) of this contact [kg/s] (precomputed
 ///           per pair, so the loop does no sqrt of the mass);
 ///  spring   the tangential history ξ_t, updated in place when `update_spring`;
-///  vn_dashpot  when set, the normal velocity the normal dashpot is fed
-///           instead of vrel·n (a contact's first step, contact_start).
+///  start    a contact's first step with the start event (contact_start):
+///           the normal dashpot is fed `vn_start` instead of vrel·n.
+/// (Both by value, not as a pointer: an address taken would keep the
+/// caller's locals, and this function's result, on the stack.)
 /// Sign convention: f_n = k_n δ - C_n (v_rel·n) pushes i along -n; the tangential
 /// force on i is +(k_t ξ_t + C_t v_t), dragging i along with j's relative motion.
 [[gnu::always_inline]] inline ContactForce evaluate_contact(const LawConstants& c, const Vec3& n,
                                                             double overlap, const Vec3& vrel_mid,
                                                             const Vec3& vrel, double cn, double dt,
                                                             Vec3& spring, bool update_spring,
-                                                            const double* vn_dashpot = nullptr) {
-  ContactForce out;
+                                                            bool start = false, double vn_start = 0.0) {
   const double vn = dot(vrel, n);
-  double fn = c.kn * overlap - cn * (vn_dashpot != nullptr ? *vn_dashpot : vn);
+  double fn = c.kn * overlap - cn * (start ? vn_start : vn);
   if (c.clip_tensile) fn = std::max(fn, 0.0);
 
   // Cundall–Strack spring: rotate the old spring into the current tangent plane
@@ -67,18 +68,16 @@ struct ContactForce {
   // No friction without a compressive load: the Coulomb bound uses max(f_n, 0).
   const double fmax = c.mu * std::max(fn, 0.0);
   const double ft2 = norm2(ft);
+  bool sliding = false;
   if (ft2 > fmax * fmax) {
     const double ftn = std::sqrt(ft2);
     ft *= (ftn > 0.0 ? fmax / ftn : 0.0);
     // Truncate the spring so spring plus dashpot sit exactly at the limit.
     xi = (c.kt > 0.0) ? (ft - ct * vt) / c.kt : Vec3{};
-    out.sliding = true;
+    sliding = true;
   }
   if (update_spring) spring = xi;
-  out.tangential = ft;
-  out.normal = fn;
-  out.force = ft - fn * n;
-  return out;
+  return ContactForce{ft - fn * n, ft, fn, sliding};
 }
 
 /// The series behind the contact corrections (damping_calibration and the

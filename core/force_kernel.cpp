@@ -348,7 +348,7 @@ template <bool kScatter>
                      contact_start(EventConstants::make(v.law, v.im[a] + v.im[b], v.damping[p], v.dt), delta,
                                    dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
   const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.damping[p], v.dt, v.spring[p],
-                                           v.update, start ? &vn_start : nullptr);
+                                           v.update, start, vn_start);
   if (start) push_impulse(*v.impulses, a, b, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
   v.force[p] = cf.force;
   const Vec3 moment = cross(nrm, cf.tangential);
@@ -648,7 +648,7 @@ namespace {
                      contact_start(EventConstants::make(v.law, v.im[k], v.wall_damping[k], v.dt), delta,
                                    dot(vrel_mid, nrm), dot(vrel, nrm), vn_start, p_start);
   const ContactForce cf = evaluate_contact(v.law, nrm, delta, vrel_mid, vrel, v.wall_damping[k], v.dt,
-                                           v.wspring[slot], v.update, start ? &vn_start : nullptr);
+                                           v.wspring[slot], v.update, start, vn_start);
   if (start) push_impulse(*v.impulses, k, -1, -contact_start_impulse(p_start, cf.normal, v.h) * nrm);
   v.gforce[k] += cf.force;
   v.gtorque[k] += lever * cross(nrm, cf.tangential);
