@@ -27,6 +27,10 @@ struct ContactForce {
   bool sliding = false;///< at the Coulomb limit this step
 };
 
+/// Largest q = (ξ·n)²/|ξ|² for which evaluate_contact restores the rotated
+/// spring's length by its series (truncation 35/128 q⁴ < 3e-17 below it).
+constexpr double kSpringSeriesMax = 1e-4;
+
 /// Evaluate one contact.
 ///  n        unit normal from body i towards body j;
 ///  overlap  δ > 0 [m];
@@ -55,9 +59,24 @@ struct ContactForce {
   Vec3 xi = spring;
   const double old2 = norm2(xi);
   if (old2 > 0.0) {
-    xi -= dot(xi, n) * n;
-    const double new2 = norm2(xi);
-    if (new2 > 0.0) xi *= std::sqrt(old2 / new2);
+    // Projected, the spring loses t² of its squared length (t = ξ·n), so its
+    // length is restored by the factor (1 - q)^(-1/2), q = t²/|ξ|². While q
+    // is below kSpringSeriesMax (the normal turned by under 0.6° since the
+    // spring was last in its tangent plane, every step of a resting or
+    // colliding contact at a stable dt), the series 1 + q/2 + 3q²/8 + 5q³/16
+    // gives it to 3e-17 relative: the division and square root of the exact
+    // factor, the longest latency of the whole contact, leave the critical
+    // path (1/|ξ|² does not depend on n and runs in parallel with it).
+    const double inv_old2 = 1.0 / old2;
+    const double t = dot(xi, n);
+    xi -= t * n;
+    const double q = t * t * inv_old2;
+    if (q < kSpringSeriesMax) {
+      xi *= 1.0 + q * (0.5 + q * (0.375 + q * 0.3125));
+    } else {
+      const double new2 = norm2(xi);
+      if (new2 > 0.0) xi *= std::sqrt(old2 / new2);
+    }
   }
   const Vec3 vt_mid = vrel_mid - dot(vrel_mid, n) * n;
   const Vec3 vt = vrel - vn * n;
