@@ -24,7 +24,7 @@ struct PairList {
   std::vector<Vec3> spring;          ///< ξ_t per pair
   std::vector<double> damping;       ///< C_n per pair (from the pair's reduced mass)
   std::vector<Vec3> force;           ///< force on i from j
-  std::vector<Vec3> moment;          ///< n × F_t per pair: torque on i is (R_i - δ/2) moment, on j (R_j - δ/2) moment
+  std::vector<Vec3> moment;          ///< n × F_t per pair: torque on i is (R_i - δ/2) moment, on j (R_j - δ/2) moment (gather path only; the one-thread scatter does not store it)
   std::vector<double> overlap;       ///< δ (0 when not touching)
   std::vector<std::uint8_t> flags;   ///< ContactFlag bits
   /// Pairs with i == k are the contiguous run [i_start[k], i_start[k+1]) (the
@@ -90,9 +90,10 @@ struct ContactImpulse {
 
 /// Velocities the dashpots and drag see. In a step they are predicted to the
 /// evaluation time, v + (dt/2) F/m from the half-step velocity and the last
-/// forces (still in GrainState::force while the pair pass runs); in a pure
-/// evaluation (no time passes) they are the state's velocities. Computed on
-/// the fly instead of stored: the hot loop is memory bound.
+/// forces; in a pure evaluation (no time passes) they are the state's
+/// velocities. The kernel reads them as per-grain arrays (v_eval, w_eval:
+/// the caller's, or its own, filled from this formula before the pair pass,
+/// which on one thread overwrites GrainState::force as it goes).
 struct VelocityPredictor {
   const Vec3* vel = nullptr;   ///< half-step (or current) velocities
   const Vec3* omg = nullptr;   ///< half-step (or current) angular velocities
