@@ -825,14 +825,12 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // gather its sum in a fixed order: body force and drag, its pairs in
   // ascending pair index, then its walls in scene order. No reductions over
   // forces, no atomics: identical bits for any thread count. On one thread
-  // the sphere path scatters instead (below): the same sums in the same
-  // order, one pair record (the moment) and one pass over the pairs fewer;
+  // the sphere path scatters instead: the body forces first, then the pair
+  // pass adds each pair to its grains' sums as it goes (sphere_pair's
+  // kScatter), then the walls. The same sums in the same order, without
+  // storing and re-reading a moment per pair;
   // tests/validation/determinism_test.cpp compares the two paths bit for bit.
   std::int64_t touching = 0;  // an integer sum: exact in any order
-  // One thread: the pair pass scatters into the grains' sums (sphere_pair's
-  // kScatter), which start from the body forces; the walls follow. Same
-  // order, same arithmetic, same bits as the gather below, without storing
-  // and re-reading a moment per pair.
   const bool scatter = !any_shaped_ && (!par || omp_get_max_threads() == 1);
   if (scatter) {
     const SphereGrainView gv = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
