@@ -469,7 +469,7 @@ struct StepView {
   const Vec3* reference = nullptr;      ///< positions at the last list build
   double h = 0, dt = 0;                 ///< dt/2, dt
   Periodicity pb;                       ///< periodicity
-  double lx = 0, ly = 0;                ///< periodic lengths (0: not periodic)
+  double lx = 0, ly = 0;                ///< periodic lengths (0 where not periodic)
 
   /// Half kick, drift, wrap for grain k, and its velocities at the next
   /// evaluation time; returns its squared displacement since the last list
@@ -500,8 +500,8 @@ struct StepView {
       if (p.y < pb.y_lo) { p.y += ly; --image_y[k]; }
       else if (p.y >= pb.y_hi) { p.y -= ly; ++image_y[k]; }
     }
-    // ForceKernel::displacement2, inline.
-    return list_ok ? norm2(minimum_image(p - reference[k], pb.x ? lx : 0.0, pb.y ? ly : 0.0)) : 0.0;
+    // Squared displacement since the list build, minimum image.
+    return list_ok ? norm2(minimum_image(p - reference[k], lx, ly)) : 0.0;
   }
   /// Closing half kick for grain k; false if anything is non-finite.
   [[gnu::always_inline]] bool kick(std::size_t k) const {
@@ -545,8 +545,8 @@ void Engine::step(std::int64_t nsteps) {
   view.h = h;
   view.dt = dt;
   view.pb = scene_.periodic;
-  view.lx = view.pb.x_hi - view.pb.x_lo;
-  view.ly = view.pb.y_hi - view.pb.y_lo;
+  view.lx = view.pb.x ? view.pb.x_hi - view.pb.x_lo : 0.0;
+  view.ly = view.pb.y ? view.pb.y_hi - view.pb.y_lo : 0.0;
   // The dashpots see v(t + dt/2) + (dt/2) a(t) from the forces of the last
   // evaluation; the drift pass writes them (the predictor's formula, same bits).
   VelocityPredictor predictor{view.vel, view.omg, view.frc, view.trq, view.im, view.ii, h, true};
@@ -562,18 +562,22 @@ void Engine::step(std::int64_t nsteps) {
     v.reference = kern.list_valid(n) ? kern.pairs.reference.data() : nullptr;
     return v;
   };
-
-  double disp2 = 0.0;
-  {
+  // The opening kick and drift of every grain; the largest squared
+  // displacement since the list build.
+  auto drift_pass = [&]() {
     const StepView base = with_reference();
     const bool list_ok = base.reference != nullptr;
+    double d2 = 0.0;
 #pragma omp parallel if (par)
     {
       const StepView v = base;
-#pragma omp for schedule(static) reduction(max : disp2)
-      for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, v.kick_drift(k, list_ok));
+#pragma omp for schedule(static) reduction(max : d2)
+      for (std::size_t k = 0; k < n; ++k) d2 = std::max(d2, v.kick_drift(k, list_ok));
     }
-  }
+    return d2;
+  };
+
+  double disp2 = drift_pass();
   for (std::int64_t it = 0; it < nsteps; ++it) {
     kern.update_neighbours(s, false, disp2);
     kern.compute(s, predictor, dt, true);
@@ -630,16 +634,7 @@ void Engine::step(std::int64_t nsteps) {
     }
     if (!fuse) {
       if (step_ % check == 0) check_blowup();
-      if (it + 1 < nsteps) {
-        const StepView b2 = with_reference();
-        const bool ok2 = b2.reference != nullptr;
-#pragma omp parallel if (par)
-        {
-          const StepView v = b2;
-#pragma omp for schedule(static) reduction(max : disp2)
-          for (std::size_t k = 0; k < n; ++k) disp2 = std::max(disp2, v.kick_drift(k, ok2));
-        }
-      }
+      if (it + 1 < nsteps) disp2 = drift_pass();
     }
   }
 }

@@ -599,13 +599,18 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
 
 namespace {
 
+/// Gravity less buoyancy on grain k (any shape).
+[[gnu::always_inline]] inline Vec3 grain_weight(const SphereGrainView& v, std::size_t k) {
+  const double m = v.mass[k];
+  return (v.rho_f > 0.0 ? m * (1.0 - v.rho_f / v.density[k]) : m) * v.gravity;
+}
+
 /// Gravity (less buoyancy) and, in a fluid, Stokes drag and torque of sphere
 /// k at velocities vk, wk: the start of its sums.
 [[gnu::always_inline]] inline GrainSum sphere_body_forces(const SphereGrainView& v, std::size_t k, const Vec3& vk,
                                                           const Vec3& wk) {
   GrainSum g;
-  const double m = v.mass[k];
-  g.f = (v.rho_f > 0.0 ? m * (1.0 - v.rho_f / v.density[k]) : m) * v.gravity;
+  g.f = grain_weight(v, k);
   if (v.eta > 0.0) {
     const double r = v.radius[k];
     g.f -= (6.0 * kPi * v.eta * r) * vk;
@@ -917,8 +922,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
         const Vec3 vk = ve[k], wk = we[k];
         GrainSum g;
         if (shaped_[k]) {
-          const double m = v.mass[k];
-          g.f = (v.rho_f > 0.0 ? m * (1.0 - v.rho_f / v.density[k]) : m) * v.gravity;
+          g.f = grain_weight(v, k);
           if (v.eta > 0.0) {
             g.f += drag_force(s.orientation[k], drag_[k], vk);
             g.tq += drag_torque(s.orientation[k], drag_[k], wk);

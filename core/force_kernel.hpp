@@ -241,10 +241,6 @@ class ForceKernel {
   void update_neighbours(const GrainState& s, bool force, double max_displacement2);
   /// Refresh per-grain derived constants (wall damping) after grains change.
   void refresh_grain_constants(const GrainState& s);
-  /// Squared displacement of grain k since the last build, minimum image.
-  double displacement2(const GrainState& s, std::size_t k) const {
-    return norm2(min_image(s.position[k] - pairs.reference[k]));
-  }
   /// True when the list is valid for n grains (no forced rebuild pending).
   bool list_valid(std::size_t n) const { return pairs.reference.size() == n; }
   /// Compute F and τ on every grain into s.force / s.torque. `pred` gives the
