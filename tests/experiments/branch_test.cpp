@@ -144,13 +144,12 @@ TEST(Branch, OverridesAndNoRunAndBadArgumentsLeaveNoHalfCreatedBranch) {
 }
 
 // Regression guard for a fixed bug (experiments/config.cpp, apply_override, line ~403): the value of
-// --set is parsed with nlohmann::json::parse, and only json::parse_error is
+// --set is parsed with nlohmann::json::parse, and only json::parse_error was
 // caught; a number beyond the double range ("1e400") throws json::out_of_range
-// (406), which escapes to main()'s std::exception handler: exit 1 ("run
-// failed") and a message that names no key, instead of exit 2. Same root cause
-// as ConfigErrors/NumberOverflowIsBadInput. Fix: catch json::exception
-// in apply_override (and in parse_config) and rethrow as ConfigError naming
-// the key.
+// (406), which escaped to main()'s std::exception handler: exit 1 ("run
+// failed") and a message that named no key, instead of exit 2. Same root cause
+// as ConfigErrors/NumberOverflowIsBadInput. Fixed: apply_override (and
+// parse_config) catch json::exception and rethrow a ConfigError naming the key.
 TEST(Branch, SetNumberOverflowIsBadInput) {
   TempDir tmp("branch-overflow");
   nlohmann::json c = tiny_config(20, 0);

@@ -116,9 +116,9 @@ const std::vector<BadConfig> kBadConfigs = {
     {"EmptyFile", {}, {"not valid JSON"}, " "},
     // Regression guard for a fixed bug (experiments/config.cpp, parse_config): a number beyond the
     // double range makes nlohmann::json::parse throw json::out_of_range (406),
-    // not json::parse_error, so it escapes parse_config's catch and jamlab
-    // reports it as a run failure (exit 1) instead of bad input (exit 2).
-    // Expected to fail until parse_config catches json::exception.
+    // not json::parse_error; parse_config caught only the latter, so jamlab
+    // reported a run failure (exit 1) instead of bad input (exit 2). It now
+    // catches json::exception; this case fails again if that regresses.
     {"NumberOverflowIsBadInput", {}, {"1e400"}, "{\"grains\": {\"count\": 20, \"radius\": 1e400}}"},
 };
 
@@ -196,15 +196,13 @@ TEST(BadInput, CommandLineErrorsAreExitTwo) {
 }
 
 // Regression guard for a fixed bug (experiments/sedimentation.cpp, insertion_lattice, lines 29-33):
-// the insertion lattice enumerates every site of one full layer of the
+// the insertion lattice enumerated every site of one full layer of the
 // cylinder, (2m+1)^2 candidates with m = reach / (2R (1 + gap)), however few
-// grains are inserted. A valid config of 20 grains in a 1 km cylinder asks for
-// ~3e10 sites (~0.5 TB): with the address space capped at 1 GiB jamlab dies
-// with "std::bad_alloc" (exit 1); uncapped it drives the machine into the OOM
-// killer. Expected: a valid run (exit 0), or exit 2 naming container.radius.
-// Fix: stop generating sites once `grains` are placed (fill the layer from
-// the centre outwards, e.g. by rings), or reject containers whose layer
-// would exceed a bound.
+// grains were inserted. A valid config of 20 grains in a 1 km cylinder asked
+// for ~3e10 sites (~0.5 TB): with the address space capped at 1 GiB jamlab
+// died with "std::bad_alloc" (exit 1); uncapped it drove the machine into the
+// OOM killer. The layer is now capped at what `grains` sites need (filled from
+// the middle). Expected: a valid run (exit 0), or exit 2 naming container.radius.
 TEST(Robustness, WideContainerWithFewGrainsRunsInBoundedMemory) {
   TempDir tmp("wide");
   json c = quick_config();

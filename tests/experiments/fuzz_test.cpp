@@ -334,9 +334,9 @@ void mutate_text(XorShift& rng, std::string& s) {
 
 // Regression guard for a fixed bug (experiments/config.cpp, parse_config): numbers beyond the double
 // range ("1e400", "2e308") make nlohmann::json::parse throw json::out_of_range
-// (406), which parse_config does not catch (it catches json::parse_error
-// only); jamlab then exits 1 ("run failed") instead of 2. This test fails on
-// those mutants until parse_config catches json::exception.
+// (406), which parse_config did not catch (it caught json::parse_error only);
+// jamlab then exited 1 ("run failed") instead of 2. parse_config now catches
+// json::exception; this test fails on those mutants if that regresses.
 TEST(Fuzz, RawTextMutationsGiveAConfigErrorOrAValidRun) {
   constexpr int kCases = 300;
   Fuzzer fz(0x7E47'0004ull, "fuzz-raw");
