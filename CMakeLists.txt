@@ -20,6 +20,28 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 endif()
 
+# Sanitizers for every target, core included (scripts/test.sh builds
+# build-asan/ with address,undefined and runs the whole suite there).
+# UBSan halts at the first finding (-fno-sanitize-recover): a report that
+# lets the test go on and pass would be lost in the log.
+set(JAMLAB_SANITIZE "" CACHE STRING
+    "Sanitizers for all targets: empty, or a comma-separated list of 'address' and 'undefined'")
+set_property(CACHE JAMLAB_SANITIZE PROPERTY STRINGS "" "address" "undefined" "address,undefined")
+if(NOT JAMLAB_SANITIZE STREQUAL "")
+  string(REPLACE "," ";" _jamlab_sanitizers "${JAMLAB_SANITIZE}")
+  foreach(_s IN LISTS _jamlab_sanitizers)
+    if(NOT _s MATCHES "^(address|undefined)$")
+      message(FATAL_ERROR "JAMLAB_SANITIZE: '${_s}' is not 'address' or 'undefined' (got '${JAMLAB_SANITIZE}')")
+    endif()
+  endforeach()
+  add_compile_options(-fsanitize=${JAMLAB_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${JAMLAB_SANITIZE})
+  if("undefined" IN_LIST _jamlab_sanitizers)
+    add_compile_options(-fno-sanitize-recover=all)
+    add_link_options(-fno-sanitize-recover=all)
+  endif()
+endif()
+
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 

@@ -6,12 +6,6 @@ find_library(XXHASH_LIBRARY xxhash REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3.2 REQUIRED)
 
-# JAMLAB_SANITIZE=address builds jamlab_ledger and everything that links it
-# (tests, analysis, experiments) with AddressSanitizer; core stays uninstrumented
-# (mixing is supported by ASan). Used by the corruption tests in build-asan/.
-set(JAMLAB_SANITIZE "" CACHE STRING "Sanitizer for the ledger and its consumers: empty or 'address'")
-set_property(CACHE JAMLAB_SANITIZE PROPERTY STRINGS "" "address")
-
 add_library(jamlab_ledger
   state_hash.cpp
   step_hash.cpp
@@ -40,21 +34,12 @@ target_compile_definitions(jamlab_ledger PRIVATE ${HDF5_C_DEFINITIONS} ${HDF5_DE
 target_link_libraries(jamlab_ledger PUBLIC jamlab_core ${XXHASH_LIBRARY}
                       PRIVATE ${HDF5_C_LIBRARIES} ${HDF5_LIBRARIES} nlohmann_json::nlohmann_json)
 
-if(JAMLAB_SANITIZE STREQUAL "address")
-  target_compile_options(jamlab_ledger PUBLIC -fsanitize=address -fno-omit-frame-pointer)
-  target_link_options(jamlab_ledger PUBLIC -fsanitize=address)
-elseif(NOT JAMLAB_SANITIZE STREQUAL "")
-  message(FATAL_ERROR "JAMLAB_SANITIZE must be empty or 'address', not '${JAMLAB_SANITIZE}'")
-endif()
-
 # --- Build provenance (recorded in every ledger, DESIGN.md rule 4) -----------
 # Compiler, flags and library versions are known at configure time.
 get_directory_property(_jamlab_opts COMPILE_OPTIONS)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _jamlab_bt)
 set(JAMLAB_BUILD_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_jamlab_bt}} ${_jamlab_opts}")
-if(NOT JAMLAB_SANITIZE STREQUAL "")
-  string(APPEND JAMLAB_BUILD_FLAGS " -fsanitize=${JAMLAB_SANITIZE}")
-endif()
+# (JAMLAB_SANITIZE's flags are among the directory's options, set at the top.)
 string(STRIP "${JAMLAB_BUILD_FLAGS}" JAMLAB_BUILD_FLAGS)
 string(REPLACE ";" " " JAMLAB_BUILD_FLAGS "${JAMLAB_BUILD_FLAGS}")
 string(REPLACE "\"" "\\\"" JAMLAB_BUILD_FLAGS "${JAMLAB_BUILD_FLAGS}")
