@@ -2,13 +2,15 @@
 /// The determinism contract (rules 2, 3 and 5) on a 500-grain settling scene:
 /// the 128-bit state hash of the final checkpoint is identical
 ///   - for two runs in one process,
-///   - for 1 and 2 OpenMP threads,
-///   - in two fresh processes (the determinism_probe executable),
+///   - for 1, 2, 3 and 4 OpenMP threads (more threads than CI's two cores
+///     is fine for a bitwise check: 3 threads split the grains 167/167/166,
+///     4 threads 125 each, so the chunk boundaries differ from 2 threads'),
+///   - in fresh processes (the determinism_probe executable, 1, 2 and 4 threads),
 ///   - for a run checkpointed at step k, restored into a new Engine and
 ///     continued, against the uninterrupted run (in-process and in a probe).
-/// The 2-thread runs are kept to two (in-process and one probe): each parallel
+/// One in-process run and at most one probe per thread count: each parallel
 /// loop ends in an OpenMP barrier, which costs scheduler latency when the two
-/// CI cores are shared with another test.
+/// CI cores are shared with another test (ctest sets OMP_WAIT_POLICY=PASSIVE).
 /// The expectation is equality with the same code's own other run, never a
 /// stored hash (a golden value would pin compiler and library versions).
 #include <gtest/gtest.h>
@@ -118,23 +120,51 @@ TEST_F(Determinism, SameProcessTwice) {
       << "first difference: " << ledger::first_difference(*reference_cp_, cp);
 }
 
-/// One thread and two threads give the same bits.
-TEST_F(Determinism, ThreadCountIndependent) {
-  const auto two = run(2, kDeterminismSteps);
-  const core::Checkpoint cp = two->checkpoint();
-  EXPECT_EQ(ledger::state_hash(cp), reference_hash())
-      << "first difference: " << ledger::first_difference(*reference_cp_, cp);
+/// `threads` threads give the bits of the one-thread reference. One thread
+/// scatters each pair into its grains' sums; more threads store the pairs and
+/// gather per grain, in chunks that depend on the thread count: the same sums
+/// in the same order, so the same bits.
+void expect_reference_bits(int threads, const ledger::Hash128& expected, const core::Checkpoint& reference) {
+  const auto en = run(threads, kDeterminismSteps);
+  const core::Checkpoint cp = en->checkpoint();
+  EXPECT_EQ(ledger::state_hash(cp), expected)
+      << threads << " threads, first difference: " << ledger::first_difference(reference, cp);
 }
 
-/// Two fresh processes (1 and 2 threads) print the in-process hash.
+/// One thread and two threads give the same bits.
+TEST_F(Determinism, ThreadCountIndependent) { expect_reference_bits(2, reference_hash(), *reference_cp_); }
+
+/// Three threads: chunks of 167, 167 and 166 grains (pairs likewise uneven).
+TEST_F(Determinism, ThreeThreads) { expect_reference_bits(3, reference_hash(), *reference_cp_); }
+
+/// Four threads (twice CI's cores): chunks of 125 grains.
+TEST_F(Determinism, FourThreads) { expect_reference_bits(4, reference_hash(), *reference_cp_); }
+
+/// Fresh processes (1, 2 and 4 threads) print the in-process hash.
 TEST_F(Determinism, SeparateProcesses) {
   const std::string expected = reference_hash().hex();
   const std::string p1 = probe("--threads 1");
   const std::string p2 = probe("--threads 2");
-  std::printf("[measure] hashes: in-process %s, probe(1 thread) %s, probe(2 threads) %s\n",
-              expected.c_str(), p1.c_str(), p2.c_str());
+  const std::string p4 = probe("--threads 4");
+  std::printf("[measure] hashes: in-process %s, probe(1 thread) %s, probe(2 threads) %s, probe(4 threads) %s\n",
+              expected.c_str(), p1.c_str(), p2.c_str(), p4.c_str());
   EXPECT_EQ(p1, expected);
   EXPECT_EQ(p2, expected);
+  EXPECT_EQ(p4, expected);
+}
+
+/// A checkpoint written by a 3-thread run, restored into a 4-thread engine
+/// and continued: the bits of the uninterrupted one-thread run (the thread
+/// count is no part of the state).
+TEST_F(Determinism, CheckpointAtThreeThreadsContinuesAtFour) {
+  auto first = run(3, kDeterminismSplit);
+  const core::Checkpoint mid = first->checkpoint();
+  first.reset();
+  Engine restored(determinism_scene(4), mid);
+  restored.step(kDeterminismSteps - kDeterminismSplit);
+  const core::Checkpoint cp = restored.checkpoint();
+  EXPECT_EQ(ledger::state_hash(cp), reference_hash())
+      << "first difference: " << ledger::first_difference(*reference_cp_, cp);
 }
 
 /// Checkpoint at step k, restore into a new Engine, continue: the same bits
