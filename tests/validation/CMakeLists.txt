@@ -13,6 +13,7 @@ jamlab_add_gtest(jamlab_validation_tests
   ellipsoid_test.cpp
   insertion_test.cpp
   relaxation_test.cpp
+  restitution_scope_test.cpp
 )
 
 # Fresh-process side of the determinism tests: prints the state hash.
