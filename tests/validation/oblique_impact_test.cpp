@@ -32,8 +32,10 @@
 /// Δv_t = μ Δv_n exactly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/validation/validation_support.hpp"
@@ -254,6 +256,224 @@ TEST(ObliquePairImpact, NoSlipNoTangentialForce) {
   EXPECT_LT(rel_err(r.wb.y, -kSpin), kNoSlipTol);
   // The impact did happen: the normal velocities reversed.
   EXPECT_GT(r.vb.z - r.va.z, 0.5 * kVn);
+}
+
+}  // namespace
+}  // namespace jamlab::validation
+
+namespace jamlab::validation {
+namespace {
+
+// ---------------------------------------------------------------------------
+// Chung & Ooi (2011) test 4 over the whole range of incidence angles,
+// through the stick–slip transition at small angles.
+//
+// Below tan θ = 3.5 μ(1+e) the contact point stops slipping during the
+// impact and the rigid-body formula above no longer holds: the rebound then
+// depends on the tangential spring (Chung & Ooi's Fig. 6-7: the codes differ
+// only there). Two exact anchors bound the curve:
+//
+// - gross sliding (large θ): v_t'/v_t = 1 - μ(1+e) cot θ,
+//   ω' = 2.5 μ(1+e) v_n / R (= 5 μ(1+e) v_n / (2R));
+// - no slip at all (μ → ∞): the slip s = v_x - R ω_y of the contact point
+//   obeys m_t s' = F_t with 1/m_t = 1/m + R²/I = 3.5/m, and F_t = -k_t y -
+//   C_t s with y' = s (the spring is -y): a damped oscillator with
+//   ω_t = sqrt(3.5 k_t/m) (= ω₀ at k_t = 2/7 k_n) and ζ_t = C_t/(2 m_t ω_t)
+//   (= 1.75 ζ with the defaults), from s(0) = s₀ = v_t:
+//     s(t) = s₀ e^{-ζ_t ω_t t} (cos ω_dt t - ζ_t/sqrt(1-ζ_t²) sin ω_dt t).
+//   Friction holds only while the normal force is compressive, until t*
+//   where k_n δ + C_n δ' = 0 (ω_d t* = π - atan(2ζ sqrt(1-ζ²)/(1 - 2ζ²)),
+//   the clipped law's end in binary_collision_test); then no tangential force
+//   acts (the Coulomb bound is 0). So s_f = s(t*), and the grain leaves with
+//   Δv_x = (m_t/m)(s_f - s₀) = (s_f - s₀)/3.5, Δω_y = -(R m_t/I)(s_f - s₀).
+//
+// Between them (partial slip, the transition) the answer has no closed form:
+// the expectation is a reference integration of the same law for this one
+// contact (SlidingReference: scalar, written from docs/physics.md, run at
+// t_c/20000 where its own error is ~1e-5), checked here against both anchors.
+
+/// Reference integration of a sphere hitting the floor obliquely (no
+/// gravity): normal f_n = k_n δ - C_n v_n (v_n = v_z, tensile tail kept),
+/// Cundall–Strack spring ξ (x component; the floor's normal does not turn),
+/// trial force F = k_t ξ - C_t s on the grain (s = v_x - r ω_y the slip of
+/// the contact point, r = R - δ/2 the engine's lever), capped at μ max(f_n, 0)
+/// with the spring truncated to the cap; torque -r F about y. Velocity
+/// Verlet with the dashpots on the predicted velocity, at a fine step.
+struct SlidingReference {
+  double vx, vz, wy;  ///< after the impact
+};
+
+SlidingReference sliding_reference(double e, double mu, double vt, double vn, double steps_per_tc) {
+  const double m = sphere_mass(), I = sphere_inertia();
+  const double kn = kStiffness, kt = 2.0 / 7.0 * kStiffness;
+  const double cn = 2.0 * zeta_of(e) * std::sqrt(m * kn), ct = 0.5 * cn;
+  const double dt = analytic_contact_time(e, m) / steps_per_tc, h = 0.5 * dt;
+  double z = kRadius, vz = -vn, vx = vt, wy = 0, xi = 0;
+  double az = 0, ax = 0, aw = 0;  // accelerations of the last evaluation (open contact: 0)
+  bool started = false;
+  for (long k = 0; k < 4 * static_cast<long>(steps_per_tc); ++k) {
+    vz += h * az, vx += h * ax, wy += h * aw;
+    z += dt * vz;
+    const double d = kRadius - z;
+    if (!(d > 0.0)) {
+      if (started) break;  // the contact is over
+      az = ax = aw = 0;
+      continue;
+    }
+    started = true;
+    const double r = kRadius - 0.5 * d;
+    const double vz_p = vz + h * az, vx_p = vx + h * ax, wy_p = wy + h * aw;
+    const double fn = kn * d - cn * vz_p;
+    const double s_half = vx - r * wy, s_pred = vx_p - r * wy_p;
+    xi += -s_half * dt;
+    double F = kt * xi - ct * s_pred;
+    const double cap = mu * std::max(fn, 0.0);
+    if (std::abs(F) > cap) {
+      F = F > 0 ? cap : -cap;
+      xi = (F + ct * s_pred) / kt;
+    }
+    az = fn / m, ax = F / m, aw = -r * F / I;
+    vz += h * az, vx += h * ax, wy += h * aw;
+  }
+  return {vx, vz, wy};
+}
+
+/// The no-slip closed form above: (Δv_x, Δω_y) for impact slip s₀ = v_t.
+std::pair<double, double> no_slip_closed_form(double e, double vt) {
+  const double m = sphere_mass(), I = sphere_inertia();
+  const double zeta = zeta_of(e);
+  const double w0 = std::sqrt(kStiffness / m), wd = w0 * std::sqrt(1.0 - zeta * zeta);
+  const double t_star = (kPi - std::atan(2.0 * zeta * std::sqrt(1.0 - zeta * zeta) / (1.0 - 2.0 * zeta * zeta))) / wd;
+  const double mt = m / 3.5, kt = 2.0 / 7.0 * kStiffness;
+  const double wt = std::sqrt(kt / mt);
+  const double zt = 0.5 * 2.0 * zeta * std::sqrt(m * kStiffness) / (2.0 * mt * wt);
+  const double wdt = wt * std::sqrt(1.0 - zt * zt);
+  const double s_f = vt * std::exp(-zt * wt * t_star) *
+                     (std::cos(wdt * t_star) - zt / std::sqrt(1.0 - zt * zt) * std::sin(wdt * t_star));
+  return {(s_f - vt) * mt / m, -(kRadius * mt / I) * (s_f - vt)};
+}
+
+/// Speed of the sweep [m/s]: δ/R = 2.4e-4, so the lever R - δ/2 differs
+/// from R by 1.2e-4 (the anchors take r = R, the reference the engine's lever).
+constexpr double kSweepSpeed = 0.02;
+
+/// The reference against the two exact anchors: gross sliding at 60° and 80°
+/// (μ = 0.1) and no slip (μ = 1e6) at 2°, 10° and 30°. Tolerances: 2e-4 of
+/// v_t (the lever's 1.2e-4, the reference's own step error ~1e-5).
+TEST(ObliqueStickSlip, ReferenceMatchesTheExactLimits) {
+  constexpr double kE = 0.9;
+  for (double deg : {60.0, 80.0}) {
+    const double th = deg * kPi / 180.0, vn = kSweepSpeed * std::cos(th), vt = kSweepSpeed * std::sin(th);
+    const SlidingReference r = sliding_reference(kE, kMu, vt, vn, 20000.0);
+    // The tensile tail carries no friction: μ times the compressive impulse,
+    // (1 + e + ε) m v_n, ε = e_clip - e (binary_collision_test's ClippedLaw).
+    const double z = zeta_of(kE), wd = std::sqrt(1.0 - z * z);
+    const double phi = kPi - std::atan(2.0 * z * wd / (1.0 - 2.0 * z * z));
+    const double e_clip = std::exp(-z * phi / wd) * std::abs(std::cos(phi) - (z / wd) * std::sin(phi));
+    const double dvx = -kMu * (1.0 + e_clip) * vn, dwy = 2.5 * kMu * (1.0 + e_clip) * vn / kRadius;
+    report("stick-slip reference gross sliding theta=" + std::to_string(int(deg)) + " delta v_x", dvx, r.vx - vt);
+    EXPECT_LT(std::abs(r.vx - vt - dvx), 2e-4 * vt);
+    EXPECT_LT(std::abs(r.wy - dwy) * kRadius, 2e-4 * vt);
+  }
+  for (double deg : {2.0, 10.0, 30.0}) {
+    const double th = deg * kPi / 180.0, vn = kSweepSpeed * std::cos(th), vt = kSweepSpeed * std::sin(th);
+    const SlidingReference r = sliding_reference(kE, 1e6, vt, vn, 20000.0);
+    const auto [dvx, dwy] = no_slip_closed_form(kE, vt);
+    report("stick-slip reference no slip theta=" + std::to_string(int(deg)) + " delta v_x", dvx, r.vx - vt);
+    report("stick-slip reference no slip theta=" + std::to_string(int(deg)) + " delta omega_y", dwy, r.wy);
+    EXPECT_LT(std::abs(r.vx - vt - dvx), 2e-4 * vt);
+    EXPECT_LT(std::abs(r.wy - dwy) * kRadius, 2e-4 * vt);
+  }
+}
+
+/// Engine at its default step ratio t_c/50 against the reference over
+/// incidence angles 1° to 85° at μ = 0.1, e = 0.9 (the transition is at
+/// tan θ = 3.5 μ(1+e) = 0.665, θ = 33.6°, for rigid bodies), and in the
+/// no-slip limit (μ = 1e6). Compared: the tangential velocity and the
+/// surface speed R ω after the impact, both relative to the incident v_t, and
+/// the rebound angle atan(v_x'/v_z'). Bound: kStickSlipTol of v_t, the
+/// scheme's error on the tangential dashpot's jump at the touch and on the
+/// stick–slip switches; measured 2026-12-20: worst 1.06e-3 (μ = 0.1) and
+/// 1.09e-3 (no slip) of v_t.
+constexpr double kStickSlipTol = 2.5e-3;
+
+TEST(ObliqueStickSlip, EngineFollowsTheReferenceThroughTheTransition) {
+  constexpr double kE = 0.9;
+  for (double mu : {kMu, 1e6}) {
+    double worst = 0;
+    for (double deg : {1.0, 3.0, 6.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 50.0, 65.0, 85.0}) {
+      const double th = deg * kPi / 180.0, vn = kSweepSpeed * std::cos(th), vt = kSweepSpeed * std::sin(th);
+      Scene sc = zero_gravity_scene(kE, mu);
+      sc.walls = {Wall::floor(0.0)};
+      sc.integration.dt = analytic_contact_time(kE, sphere_mass()) / kStepsPerContact;
+      GrainSpec g;
+      g.position = {0, 0, kRadius + vn * sc.integration.dt * 3.5};
+      g.velocity = {vt, 0, -vn};
+      Engine en(sc, {g});
+      ASSERT_TRUE(run_through_contact(en, [&] { return floor_overlap(en); }, 400));
+      const Vec3 v = en.grains().velocity[0], w = en.grains().angular_velocity[0];
+      const SlidingReference r = sliding_reference(kE, mu, vt, vn, 20000.0);
+      const std::string tag = "stick-slip mu=" + std::string(mu > 1 ? "1e6" : "0.1") +
+                              " theta=" + std::to_string(int(deg));
+      report(tag + " v_t'/v_t", r.vx / vt, v.x / vt);
+      report(tag + " R omega'/v_t", r.wy * kRadius / vt, w.y * kRadius / vt);
+      report(tag + " rebound angle [deg]", std::atan2(r.vx, r.vz) * 180 / kPi, std::atan2(v.x, v.z) * 180 / kPi);
+      const double err = std::max(std::abs(v.x - r.vx), std::abs(w.y - r.wy) * kRadius) / vt;
+      worst = std::max(worst, err);
+      EXPECT_LT(err, kStickSlipTol) << tag;
+    }
+    std::printf("[measure] stick-slip sweep mu=%g: worst |engine - reference| / v_t %.3e\n", mu, worst);
+  }
+}
+
+/// Chung & Ooi test 7 with unequal spheres (radii R and 2R, densities ρ and
+/// ρ/2: m_B = 4 m_A) in gross sliding. J_n = (1+e) m* v_n with
+/// m* = m_A m_B/(m_A + m_B); friction μ J_n changes v_x by μ J_n/m_i against
+/// each sphere's motion relative to the other and ω_y by
+/// R_i μ J_n / I_i = 2.5 μ J_n/(m_i R_i), both in the -y sense (as for the
+/// equal pair); gross sliding needs the relative slip above
+/// μ J_n (1/m_A + 1/m_B + R_A²/I_A + R_B²/I_B) = 3.5 μ(1+e) v_n. Low speeds
+/// as in ObliquePairImpact.GrossSliding (the line of centres turns little).
+TEST(ObliquePairImpact, UnequalSpheresGrossSliding) {
+  constexpr double kE = 0.9;
+  constexpr double kVn = 0.01, kVt = 0.02;
+  ASSERT_GT(kVt, 3.5 * kMu * (1.0 + kE) * kVn);
+  const double ra = kRadius, rb = 2.0 * kRadius;
+  const double ma = sphere_mass(ra), mb = sphere_mass(rb, 0.5 * kDensity);
+  const double mstar = ma * mb / (ma + mb);
+  Scene sc = zero_gravity_scene(kE, kMu);
+  sc.integration.dt = analytic_contact_time(kE, mstar) / kStepsPerContact;
+  GrainSpec a, b;
+  a.radius = ra;
+  b.radius = rb;
+  b.density = 0.5 * kDensity;
+  a.velocity = {kVt * mb / (ma + mb), 0, kVn * mb / (ma + mb)};
+  b.velocity = {-kVt * ma / (ma + mb), 0, -kVn * ma / (ma + mb)};
+  const double gap = kVn * sc.integration.dt * 3.5;
+  a.position = {0, 0, -ra - gap * mb / (ma + mb)};
+  b.position = {0, 0, rb + gap * ma / (ma + mb)};
+  Engine en(sc, {a, b});
+  ASSERT_TRUE(run_through_contact(en, [&] { return pair_overlap(en); }, 400));
+  const auto& g = en.grains();
+  const double jn = (1.0 + kE) * mstar * kVn;
+  const double va = a.velocity.x - kMu * jn / ma, vb = b.velocity.x + kMu * jn / mb;
+  const double wa = -2.5 * kMu * jn / (ma * ra), wb = -2.5 * kMu * jn / (mb * rb);
+  report("unequal pair gross sliding v_x(A)", va, g.velocity[0].x);
+  report("unequal pair gross sliding v_x(B)", vb, g.velocity[1].x);
+  report("unequal pair gross sliding omega_y(A)", wa, g.angular_velocity[0].y);
+  report("unequal pair gross sliding omega_y(B)", wb, g.angular_velocity[1].y);
+  report("unequal pair normal restitution", kE, (g.velocity[1].z - g.velocity[0].z) / kVn);
+  // Tolerances as the equal pair's (kTol of each change; the changes are
+  // what friction does, so they are compared, not the totals).
+  EXPECT_LT(rel_err(g.velocity[0].x - a.velocity.x, va - a.velocity.x), kTol);
+  EXPECT_LT(rel_err(g.velocity[1].x - b.velocity.x, vb - b.velocity.x), kTol);
+  EXPECT_LT(rel_err(g.angular_velocity[0].y, wa), kTol);
+  EXPECT_LT(rel_err(g.angular_velocity[1].y, wb), kTol);
+  // Normal restitution to kTol too: the line of centres turns during the
+  // contact (measured 9.8e-4, as for the equal pair).
+  EXPECT_LT(rel_err((g.velocity[1].z - g.velocity[0].z) / kVn, kE), kTol);
+  // Momentum: exactly conserved by equal and opposite forces.
+  EXPECT_LT(std::abs(ma * g.velocity[0].x + mb * g.velocity[1].x), 1e-15);
 }
 
 }  // namespace
