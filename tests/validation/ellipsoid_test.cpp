@@ -15,6 +15,10 @@ using core::Quat;
 /// The paper's prolate grain: aspect ratio 0.7, long semi-axis 5 mm along body z.
 constexpr double kA = 0.0035, kC = 0.005;
 
+/// Tolerance of the resting ellipsoid's overlap, relative to m g / k_n
+/// (measured 2026-12-20: 5e-11; the orientation's height is taken into account).
+constexpr double kRestOverlapTol = 1e-5;
+
 GrainSpec ellipsoid(Vec3 x, Quat q, Vec3 v = {}, double m = 2.0) {
   GrainSpec g;
   g.position = x;
@@ -55,12 +59,22 @@ TEST(Ellipsoid, DroppedInAViscousFluidComesToRestLyingFlat) {
   const auto& s = e.grains();
   const Vec3 axis = core::rotate(s.orientation[0], {0, 0, 1});
   // At rest on its side the centre sits one short semi-axis up, less the
-  // static overlap m g / k_n of the single contact.
-  const double z_rest = kA - grain_mass() * kG / kStiffness;
+  // static overlap δ_s = m g / k_n of the single contact (no buoyancy: the
+  // fluid's density is 0). δ_s = 6.8e-8 m, 2e-5 of kA, so the height is
+  // held to a small fraction of δ_s itself: a tolerance in units of kA would
+  // pass with no overlap at all. A residual tilt φ lifts the centre by about
+  // (kC² - kA²) φ²/(2 kA) (1.8e-9 m at φ = 1e-3, 3 % of δ_s), so the height
+  // of the lowest point is taken from the grain's orientation: the support
+  // function of the ellipsoid along -z, sqrt(Σ (a_i d_i)²), d = -z in the body.
+  const double static_overlap = grain_mass() * kG / kStiffness;
+  const Vec3 d = core::rotate_inverse(s.orientation[0], {0, 0, -1});
+  const double lowest = std::sqrt(kA * kA * (d.x * d.x + d.y * d.y) + kC * kC * d.z * d.z);
+  const double z_rest = lowest - static_overlap;
   report("ellipsoid at rest: height of the centre", z_rest, s.position[0].z);
+  report("ellipsoid at rest: overlap with the floor / (m g / k_n)", 1.0, (lowest - s.position[0].z) / static_overlap);
   report("ellipsoid at rest: |long axis . z| (expected 0)", 0.0, std::abs(axis.z));
   EXPECT_LT(std::abs(axis.z), 1e-3);
-  EXPECT_LT(std::abs(s.position[0].z - z_rest), 1e-4 * kA);
+  EXPECT_LT(std::abs(s.position[0].z - z_rest), kRestOverlapTol * static_overlap);
   EXPECT_LT(norm(s.velocity[0]), 1e-4);
 }
 

@@ -20,22 +20,46 @@ namespace {
 constexpr double kViscosity = 1.0;
 /// Fluid density [kg/m³] (the paper's 1000).
 constexpr double kFluidDensity = 1000.0;
-/// Steps per relaxation time. Velocity Verlet with the drag on the predicted
-/// velocity reproduces e^{-h/τ} to (h/τ)³/6 per step: 2e-8 per step at
-/// h = τ/200, 1.3e-5 relative after 3 τ. (τ/100 would exceed the contact
-/// stability limit the engine enforces for the settling sphere.)
+/// Steps per relaxation time. (τ/100 would exceed the contact stability
+/// limit the engine enforces for the settling sphere.)
 constexpr double kStepsPerTau = 200.0;
 /// Stokes times simulated before reading the terminal velocity: the transient
 /// e^{-30} = 1e-13 is gone; the terminal state is a fixed point of the
 /// scheme (the drag on a constant velocity balances exactly).
 constexpr double kSettlingTaus = 30.0;
-/// Terminal velocity tolerance of the brief (relative).
-constexpr double kTerminalTol = 5.0e-3;
+/// Terminal velocity tolerance (relative): the fixed point is exact, what is
+/// left is the transient e^{-30} and round-off.
+constexpr double kTerminalTol = 1.0e-9;
 /// Buoyancy-only acceleration tolerance (relative): a constant force is
 /// integrated exactly by velocity Verlet, up to round-off.
 constexpr double kBuoyancyTol = 1.0e-9;
-/// Rotational decay-time tolerance of the brief (relative).
-constexpr double kDecayTol = 5.0e-3;
+/// Tolerances of the decaying parts, in units of the scheme's own error
+/// (scheme_decay_error below): "a few times" it, and the measured error must
+/// also be at least this fraction of it (the error is the scheme's, not a
+/// different one that happens to be small).
+constexpr double kSchemeErrorsAllowed = 3.0;
+constexpr double kSchemeErrorsAtLeast = 0.5;
+/// The measured error is the predicted one to this fraction of it (measured
+/// 2026-12-20: within 0.3 % at v(τ) and at 1, 2, 3 τ_r).
+constexpr double kSchemeErrorMatch = 0.02;
+
+/// The engine's drag step for a velocity obeying v' = -v/τ (velocity Verlet,
+/// drag evaluated on the predicted velocity v + a dt): with u = dt/τ and the
+/// state (v, b = a τ) of the last force evaluation,
+///   v_half = v + (u/2) b,   b_new = -(v_half + (u/2) b) = -v - u b,
+///   v_new = v_half + (u/2) b_new = (1 - u/2) v + (u/2)(1 - u) b,
+/// a linear map with trace 1 - 3u/2 and determinant -u/2. Its dominant
+/// eigenvalue λ = (1 - 3u/2 + sqrt(1 - u + 9u²/4)) / 2
+///            = 1 - u + u²/2 + u³/4 + O(u⁴)
+/// against the exact e^{-u} = 1 - u + u²/2 - u³/6: each step decays too
+/// little by 5u³/12 (the other eigenvalue, about -u/2, dies within a few
+/// steps). After n steps the decaying part is therefore too large by the
+/// factor (λ e^u)^n, relative error ≈ (5/12) u² t/τ: 3.1e-5 at t = 3τ with
+/// u = 1/200. Returned: (λ e^u)^n - 1, the expected relative error.
+double scheme_decay_error(double u, double n) {
+  const double lambda = 0.5 * (1.0 - 1.5 * u + std::sqrt(1.0 - u + 2.25 * u * u));
+  return std::pow(lambda * std::exp(u), n) - 1.0;
+}
 
 /// A scene with the fluid and no walls (contacts cannot occur).
 Scene fluid_scene(double viscosity, double fluid_density, const Vec3& gravity) {
@@ -62,12 +86,21 @@ TEST(StokesFluid, TerminalVelocity) {
   const double v = -en.grains().velocity[0].z;
   report("Stokes terminal velocity [m/s]", v_inf, v);
   EXPECT_LT(rel_err(v, v_inf), kTerminalTol);
-  // The transient too: v(τ) = v_∞ (1 - 1/e), read in a fresh run.
+  // The transient too: v(τ) = v_∞ (1 - 1/e), read in a fresh run. The
+  // decaying part v_∞ - v is too large by the scheme's factor, so v(τ) is
+  // too small by (1/e)/(1 - 1/e) times the relative error of the decay.
   Engine en2(sc, {g});
   en2.step(static_cast<std::int64_t>(kStepsPerTau));
   const double v_tau = -en2.grains().velocity[0].z;
-  report("Stokes v(tau) [m/s]", v_inf * (1.0 - std::exp(-1.0)), v_tau);
-  EXPECT_LT(rel_err(v_tau, v_inf * (1.0 - std::exp(-1.0))), kTerminalTol);
+  const double v_tau_exact = v_inf * (1.0 - std::exp(-1.0));
+  const double scheme = std::exp(-1.0) / (1.0 - std::exp(-1.0)) * scheme_decay_error(1.0 / kStepsPerTau, kStepsPerTau);
+  report("Stokes v(tau) [m/s]", v_tau_exact, v_tau);
+  std::printf("[measure] Stokes v(tau): scheme error expected %.3e measured %.3e\n", scheme,
+              rel_err(v_tau, v_tau_exact));
+  EXPECT_LT(rel_err(v_tau, v_tau_exact), kSchemeErrorsAllowed * scheme);
+  EXPECT_GT(rel_err(v_tau, v_tau_exact), kSchemeErrorsAtLeast * scheme);
+  EXPECT_NEAR(rel_err(v_tau, v_tau_exact), scheme, kSchemeErrorMatch * scheme);
+  EXPECT_LT(v_tau, v_tau_exact) << "the scheme decays too little: v(tau) must fall short";
 }
 
 /// Buoyancy alone (no viscosity): constant acceleration (1 - ρ_f/ρ_p) g.
@@ -100,12 +133,19 @@ TEST(StokesFluid, SpinDecay) {
     en.step(static_cast<std::int64_t>(kStepsPerTau));
     const double w = en.grains().angular_velocity[0].z;
     const double expected = kOmega0 * std::exp(-static_cast<double>(k));
+    const double scheme = scheme_decay_error(1.0 / kStepsPerTau, k * kStepsPerTau);
     report("spin decay omega(" + std::to_string(k) + " tau_r) [rad/s]", expected, w);
-    EXPECT_LT(rel_err(w, expected), kDecayTol);
-    // Measured decay time from the log of the ratio: t / ln(ω₀/ω).
+    std::printf("[measure] spin decay at %d tau_r: scheme error expected %.3e measured %.3e\n", k, scheme,
+                rel_err(w, expected));
+    EXPECT_LT(rel_err(w, expected), kSchemeErrorsAllowed * scheme);
+    EXPECT_GT(rel_err(w, expected), kSchemeErrorsAtLeast * scheme);
+    EXPECT_NEAR(rel_err(w, expected), scheme, kSchemeErrorMatch * scheme);
+    EXPECT_GT(w, expected) << "the scheme decays too little";
+    // Measured decay time from the log of the ratio: t / ln(ω₀/ω); its
+    // relative error is that of ω over ln(ω₀/ω) = k.
     const double tau_measured = en.time() / std::log(kOmega0 / w);
     report("spin decay time tau_r [s] at " + std::to_string(k) + " tau_r", tau_r, tau_measured);
-    EXPECT_LT(rel_err(tau_measured, tau_r), kDecayTol);
+    EXPECT_LT(rel_err(tau_measured, tau_r), kSchemeErrorsAllowed * scheme / k);
   }
 }
 

@@ -167,12 +167,12 @@ TEST(TimeStep, CollisionStableBelowLimit) {
   }
 }
 
-// NOTE (engine finding, see the suite report): this fails at e = 0.1. The
-// engine's limit is computed for the lightest pair (m* = m/2), so a floor
-// contact (m* = m) runs at ω₀ dt = 0.95 · 1.141 / sqrt(2) = 0.767, above the
-// scheme's real boundary ω₀ dt = 0.732 at ζ = 0.59 (see
-// RealBoundaryMatchesStatedLimit): the damping on the predicted velocity
-// v + a dt is less stable than the central-difference formula assumes.
+// History (fixed since core::critical_step): with the first engine's
+// central-difference limit this failed at e = 0.1. The limit is computed for
+// the lightest pair (m* = m/2), so a floor contact (m* = m) ran at
+// ω₀ dt = 0.95 · 1.141 / sqrt(2) = 0.767, above the scheme's real boundary
+// ω₀ dt = 0.732 at ζ = 0.59 (see RealBoundaryMatchesStatedLimit): the damping
+// on the predicted velocity v + a dt is less stable than that formula assumes.
 /// A sphere resting on the floor at 0.95 of the engine's stated limit (the
 /// largest dt a user gets without force_dt) is stable and settles at
 /// δ = m g / k_n.
@@ -224,26 +224,96 @@ TEST(TimeStep, RealBoundaryMatchesStatedLimit) {
   }
 }
 
-// NOTE (engine finding, see the suite report): fails for all three e, with
-// boundaries 0.401 (e = 0.1), 0.617 (e = 0.5), 0.920 (e = 0.9) of the stated
-// limit. contact_times() takes the tangential mode's frequency right
+// History (fixed): the first engine's limit failed the tangential test for
+// all three e, with boundaries 0.401 (e = 0.1), 0.617 (e = 0.5), 0.920
+// (e = 0.9) of it. contact_times() took the tangential mode's frequency right
 // (ω_t = sqrt(3.5 k_t/m*) = ω₀ for k_t/k_n = 2/7) but not its damping ratio:
 // ζ_t = C_t / (2 sqrt(k_t m_t)) with m_t = m*/3.5 is
 // (C_t/C_n) ζ sqrt(k_n m* / (k_t m_t)) = 0.5 · 3.5 ζ = 1.75 ζ, whereas the
-// code uses ζ·C_t/C_n (and, when ω_t = ω₀, the normal ζ). The measured
-// boundaries match the same 3x3 step map at ζ_t = 1.75 ζ.
-/// The tangential (stick) mode of a resting contact is stable up to the
-/// stated limit as well.
+// code used ζ·C_t/C_n. It now uses 1.75 ζ, and the test below holds the
+// measured boundary to the step map's at that ζ_t.
+/// The contact corrections' damping calibration, written out from
+/// docs/physics.md (not core's function): C_num/C_n = exp(τ² (k2 + k3 τ)),
+/// k2 = (20ζ² - 11)/24, k3 = ζ(4ζ² - 3)/4, for τ = sqrt(k_n/m*) dt <= 0.5; 1 above.
+double calibration_of(double zeta, double tau) {
+  if (tau > 0.5) return 1.0;
+  const double k2 = (20.0 * zeta * zeta - 11.0) / 24.0, k3 = zeta * (4.0 * zeta * zeta - 3.0) / 4.0;
+  return std::exp(tau * tau * (k2 + k3 * tau));
+}
+
+/// Expected stability boundary of the tangential (stick) mode of a sphere on
+/// the floor [s]. The mode: spring k_t on the effective mass m_t = m/3.5
+/// (1/m_t = 1/m + R²/I), so ω_t = sqrt(3.5 k_t/m) (= ω₀ at k_t = 2/7 k_n),
+/// with the dashpot C_t = (C_t/C_n) C_n: ζ_t = C_t / (2 sqrt(k_t m_t))
+/// = (C_t/C_n) ζ / sqrt((k_t/k_n)/3.5) = 1.75 ζ with the defaults. Its
+/// boundary is that of the step map at (ω_t, ζ_t) (core::critical_step, whose
+/// normal-mode boundary RealBoundaryMatchesStatedLimit checks by bisection).
+/// With the corrections C_n carries calibration_of(ζ, ω₀ dt), which itself
+/// depends on dt: a dt is stable when dt < critical_step(ω_t, ζ_t · cal(dt)),
+/// and above τ = 0.5 the calibration is off. Bisected on that predicate.
+double tangential_boundary_expected(double e, bool corrections) {
+  const ContactLaw law = floor_scene(e).law;
+  const double m = sphere_mass();
+  const double w0 = std::sqrt(kStiffness / m);
+  const double wt = std::sqrt(3.5 * law.kt_over_kn * kStiffness / m);
+  const double zt = law.ct_over_cn * zeta_of(e) / std::sqrt(law.kt_over_kn / 3.5);
+  auto stable = [&](double dt) {
+    const double cal = corrections ? calibration_of(zeta_of(e), w0 * dt) : 1.0;
+    return dt < core::critical_step(wt, zt * cal);
+  };
+  double lo = 0.05 / w0, hi = 2.0 / w0;
+  for (int k = 0; k < 60; ++k) (stable(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
+}
+
+/// The tangential (stick) mode of a resting contact: its measured boundary,
+/// in units of the stated limit, against the step map's (the stated limit is
+/// 0.99 of the plain tangential boundary for these e, so the plain scheme's
+/// boundary must come out at 1/0.99 = 1.0101). With the corrections (the
+/// default) the expectation is 1.0722 at e = 0.1 (the calibration lowers
+/// ζ_t by about 6 % at τ ≈ 0.46) and 1.0101 at e = 0.5 and 0.9 (τ > 0.5:
+/// no calibration). Measured 2026-12-20: 1.0731, 1.0106, 1.0096 (plain,
+/// e = 0.5: 1.0106), i.e. within 8.4e-4 (bisection resolution 1.4e-4, and
+/// a mode growing by less than ~5e-4 per step passes as stable); held to
+/// kTangentialBoundaryTol.
+constexpr double kTangentialBoundaryTol = 1.5e-3;
+
 TEST(TimeStep, RealBoundaryTangentialMode) {
   for (double e : kRestitutions) {
     const double limit = wall_contact_limit(floor_scene(e).law);
-    const double boundary =
-        bisect_boundary([e](double dt) { return tangential_mode_stable(e, dt); }, limit);
-    report("tangential-mode stability boundary / stated limit e=" +
-               std::to_string(e).substr(0, 3),
-           1.0, boundary);
-    EXPECT_GE(boundary, 1.0) << "stated limit is not stable at e = " << e;
+    const std::string tag = " e=" + std::to_string(e).substr(0, 3);
+    const double expected = tangential_boundary_expected(e, true) / limit;
+    const double boundary = bisect_boundary([e](double dt) { return tangential_mode_stable(e, dt); }, limit);
+    report("tangential-mode stability boundary / stated limit, corrected" + tag, expected, boundary);
+    EXPECT_LT(rel_err(boundary, expected), kTangentialBoundaryTol) << tag;
+    EXPECT_GE(boundary, 1.0) << "stated limit is not stable" << tag;
   }
+  // The plain scheme at one e: the boundary the stated limit is made from.
+  constexpr double e = 0.5;
+  const double limit = wall_contact_limit(floor_scene(e).law);
+  const double expected = tangential_boundary_expected(e, false) / limit;
+  EXPECT_LT(rel_err(expected, 1.0 / 0.99), 1e-9) << "the stated limit is 0.99 of the plain tangential boundary";
+  const double plain = bisect_boundary(
+      [](double dt) {
+        Scene sc = floor_scene(e);
+        sc.integration.contact_corrections = false;
+        sc.law.friction = kStickyMu;
+        sc.integration.dt = dt;
+        sc.integration.force_dt = true;
+        GrainSpec g;
+        g.position = {0, 0, kRadius - sphere_mass() * kG / kStiffness};
+        g.velocity = {kSlideSpeed, 0, 0};
+        try {
+          Engine en(sc, {g});
+          en.step(kRestSteps);
+          return std::abs(en.grains().angular_velocity[0].y) < 2.0 * 5.0 / 7.0 * kSlideSpeed / kRadius;
+        } catch (const Error&) {
+          return false;
+        }
+      },
+      limit);
+  report("tangential-mode stability boundary / stated limit, plain scheme e=0.5", expected, plain);
+  EXPECT_LT(rel_err(plain, expected), kTangentialBoundaryTol);
 }
 
 /// Below e ≈ 0.03 the contact corrections' calibration raises C_n (by up to
