@@ -15,6 +15,13 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
+/// Depth tolerance, relative to the pair's smaller semi-axis. The narrow
+/// phase converges to round-off: docs/contact.md measures at most 7.6e-11
+/// against the reference over 50,000 pairs (m = 8; 3e-14 at m = 2), so 1e-8
+/// leaves a margin of 100 and still sees a depth off by 1e-6 of itself in
+/// any overlap above 1 % of the semi-axis.
+constexpr double kDepthTol = 1e-8;
+
 PlacedSuperellipsoid placed(const Superellipsoid& s, const Vec3& c, const Quat& q = {}) { return {s, c, q}; }
 
 ref::RefContact reference(const PlacedSuperellipsoid& A, const PlacedSuperellipsoid& B) {
@@ -165,8 +172,8 @@ TEST(NarrowPhase, DeepOverlapAfterHardImpact) {
   for (double m : {2.0, 4.0, 8.0}) {
     for (std::uint64_t i = 0; i < 20; ++i) {
       const ref::GeneratedPair p = ref::generate_pair(77, m, i, 0.2);
-      expect_matches_reference(placed(p.A, p.cA, p.qA), placed(p.B, p.cB, p.qB), 1e-3 * std::min(min_semi_axis(p.A), min_semi_axis(p.B)),
-                               0.5 * kDeg, "deep");
+      expect_matches_reference(placed(p.A, p.cA, p.qA), placed(p.B, p.cB, p.qB),
+                               kDepthTol * std::min(min_semi_axis(p.A), min_semi_axis(p.B)), 0.5 * kDeg, "deep");
     }
   }
 }
@@ -183,7 +190,7 @@ TEST(NarrowPhase, RandomPairsMatchConstructionAndReference) {
       ContactWarmStart w;
       const ContactGeometry g = collide(placed(p.A, p.cA, p.qA), placed(p.B, p.cB, p.qB), w, c);
       ASSERT_TRUE(g.touching) << "m=" << m << " pair " << i;
-      EXPECT_NEAR(g.depth, p.depth, 1e-3 * scale) << "m=" << m << " pair " << i;
+      EXPECT_NEAR(g.depth, p.depth, kDepthTol * scale) << "m=" << m << " pair " << i;
       EXPECT_LT(ref::angle_between(g.normal, p.normal), 0.5 * kDeg) << "m=" << m << " pair " << i;
       // Warm restart from its own answer: converges at once to the same answer.
       NarrowPhaseCounters cw;
@@ -192,7 +199,7 @@ TEST(NarrowPhase, RandomPairsMatchConstructionAndReference) {
       EXPECT_NEAR(gw.depth, g.depth, 1e-9 * scale);
       if (i < 100) {
         const ref::RefContact r = ref::reference_contact(ref::make_body(p.A, p.cA, p.qA), ref::make_body(p.B, p.cB, p.qB));
-        EXPECT_NEAR(g.depth, double(r.depth), 1e-3 * scale) << "m=" << m << " pair " << i;
+        EXPECT_NEAR(g.depth, double(r.depth), kDepthTol * scale) << "m=" << m << " pair " << i;
         EXPECT_LT(ref::angle_between(g.normal, to_vec(r.normal)), 0.5 * kDeg) << "m=" << m << " pair " << i;
       }
     }
@@ -218,11 +225,71 @@ TEST(NarrowPhase, SuperellipsoidSphereMatchesReference) {
       const ref::RefContact r = ref::reference_contact(ref::make_body(p.A, p.cA, p.qA), sb);
       const double scale = std::min(min_semi_axis(p.A), R);
       ASSERT_TRUE(g.touching);
-      EXPECT_NEAR(g.depth, double(r.depth), 1e-3 * scale) << "m=" << m << " pair " << i;
-      EXPECT_NEAR(g.depth, p.depth, 1e-3 * scale) << "m=" << m << " pair " << i;
+      EXPECT_NEAR(g.depth, double(r.depth), kDepthTol * scale) << "m=" << m << " pair " << i;
+      EXPECT_NEAR(g.depth, p.depth, kDepthTol * scale) << "m=" << m << " pair " << i;
       EXPECT_LT(ref::angle_between(g.normal, to_vec(r.normal)), 0.5 * kDeg) << "m=" << m << " pair " << i;
     }
     EXPECT_EQ(c.failed, 0u);
+  }
+}
+
+TEST(NarrowPhase, ShallowOverlapsOfAPacking) {
+  // The overlaps a packing has: the paper's grains under their own weight
+  // press m g / k_n = 2.8e-5 R into a contact (docs/physics.md), so pairs
+  // with depth up to 3e-5 of the smaller semi-axis (down to 3e-8 of it, the
+  // generator's floor of 1e-3 of the fraction), against the construction
+  // (every pair) and the reference (the first 20 per class): the depth to
+  // kDepthTol of the semi-axis and to kShallowRelTol of itself plus 1e-14
+  // of the semi-axis (the construction's own round-off; the force is k_n δ,
+  // so a shallow contact needs the depth accurate relative to δ; measured
+  // 2026-12-20: at most 1.6e-14 of the semi-axis, 1.0e-8 of the depth), the
+  // normal to 0.01°; the mirrored pairs with the same gap are Separated.
+  constexpr double kFraction = 3e-5;
+  constexpr double kShallowRelTol = 1e-7;
+  for (double m : {2.0, 3.0, 4.0, 6.0, 8.0}) {
+    NarrowPhaseCounters c;
+    double worst_abs = 0, worst_rel = 0, worst_ref = 0;
+    for (std::uint64_t i = 0; i < 300; ++i) {
+      const ref::GeneratedPair p = ref::generate_pair(5, m, i, kFraction);
+      const double scale = std::min(min_semi_axis(p.A), min_semi_axis(p.B));
+      ContactWarmStart w;
+      const ContactGeometry g = collide(placed(p.A, p.cA, p.qA), placed(p.B, p.cB, p.qB), w, c);
+      ASSERT_TRUE(g.touching) << "m=" << m << " pair " << i;
+      EXPECT_NEAR(g.depth, p.depth, kDepthTol * scale) << "m=" << m << " pair " << i;
+      EXPECT_NEAR(g.depth, p.depth, kShallowRelTol * p.depth + 1e-14 * scale) << "m=" << m << " pair " << i;
+      EXPECT_LT(ref::angle_between(g.normal, p.normal), 0.01 * kDeg) << "m=" << m << " pair " << i;
+      worst_abs = std::max(worst_abs, std::abs(g.depth - p.depth) / scale);
+      worst_rel = std::max(worst_rel, std::abs(g.depth - p.depth) / p.depth);
+      if (i < 20) {
+        const ref::RefContact r =
+            ref::reference_contact(ref::make_body(p.A, p.cA, p.qA), ref::make_body(p.B, p.cB, p.qB));
+        EXPECT_NEAR(g.depth, double(r.depth), kDepthTol * scale) << "m=" << m << " pair " << i;
+        worst_ref = std::max(worst_ref, std::abs(g.depth - double(r.depth)) / scale);
+      }
+      const ref::GeneratedPair gap = ref::generate_pair(5, m, i, -kFraction);
+      ContactWarmStart wg;
+      EXPECT_FALSE(collide(placed(gap.A, gap.cA, gap.qA), placed(gap.B, gap.cB, gap.qB), wg, c).touching)
+          << "m=" << m << " gap pair " << i;
+    }
+    std::printf("[measure] shallow overlaps (<= 3e-5 of the semi-axis) m=%g: max |depth error| %.2e of the "
+                "semi-axis, %.2e of the depth; vs reference %.2e of the semi-axis\n",
+                m, worst_abs, worst_rel, worst_ref);
+    EXPECT_EQ(c.failed, 0u) << "m=" << m;
+  }
+  // The engine's own shallow contacts: a sphere (m = 2, a = b = c) and the
+  // paper's ellipsoid on a plane, analytic: δ = h(-N) - (c - p)·N.
+  const Superellipsoid grain{0.0035, 0.0035, 0.005, 2.0};
+  for (int k = 0; k < 50; ++k) {
+    const Vec3 ax{0.3 + k, 1.0, 0.2 * k - 4};
+    const Quat q = normalised(axis_angle(ax / norm(ax), 0.13 * k));
+    const Vec3 d = rotate_inverse(q, {0, 0, -1});
+    const double h = std::sqrt(0.0035 * 0.0035 * (d.x * d.x + d.y * d.y) + 0.005 * 0.005 * d.z * d.z);
+    const double depth = 2.8e-5 * 0.0035 * (1.0 + 0.02 * k);
+    NarrowPhaseCounters c;
+    const ContactGeometry g = collide_plane(placed(grain, {0.001, -0.002, h - depth}, q), {0, 0, 0}, {0, 0, 1}, c);
+    ASSERT_TRUE(g.touching) << k;
+    EXPECT_NEAR(g.depth, depth, kShallowRelTol * depth) << k;
+    EXPECT_NEAR(g.depth, depth, kDepthTol * 0.0035) << k;
   }
 }
 
