@@ -16,8 +16,9 @@ using core::Quat;
 constexpr double kA = 0.0035, kC = 0.005;
 
 /// Tolerance of the resting ellipsoid's overlap, relative to m g / k_n
-/// (measured 2026-12-20: 5e-11; the orientation's height is taken into account).
-constexpr double kRestOverlapTol = 1e-5;
+/// (measured 2026-12-20: 5e-11; the orientation's height is taken into
+/// account). Small enough to see a plane depth off by 1e-6 of itself.
+constexpr double kRestOverlapTol = 2e-7;
 
 GrainSpec ellipsoid(Vec3 x, Quat q, Vec3 v = {}, double m = 2.0) {
   GrainSpec g;
