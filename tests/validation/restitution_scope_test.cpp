@@ -206,7 +206,7 @@ TEST(RestitutionScope, BounceOnTheFloorUnderGravity) {
 // Unequal spheres.
 
 /// Radius ratio 2 and density ratio 1/2 (mass ratio 4), at the engine's
-/// default dt (t_c/dt = 55.9 for this pair: t_c of the lightest pair, two
+/// default dt (t_c/dt = 63.2 for this pair: t_c of the lightest pair, two
 /// small spheres, over 50) and at t_c/50 of the pair itself: e exactly (the
 /// relative coordinate of an isolated pair is the oscillator with m*).
 TEST(RestitutionScope, UnequalSpheresAtEveryOnsetPhase) {
