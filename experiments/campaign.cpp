@@ -34,10 +34,38 @@ analysis::BulkRegion bulk_region(const core::GrainState& s, const Config& c) {
 
 core::StabilityThresholds thresholds(const Config& c) { return c.stability; }
 
+/// The last rest window of a relaxation into the step's certificate.
+void record_window(const WindowMeasures& w, ledger::Certificate& cert) {
+  if (w.steps < 0) return;
+  cert.window_steps = w.steps;
+  cert.window_max_displacement = w.max_displacement;
+  cert.window_mean_displacement = w.mean_displacement;
+  cert.window_dphi = w.dphi;
+  cert.window_moving_free = w.moving_free;
+}
+
 ledger::RngKey removal_key(const Config& c) {
   return {c.seed, static_cast<std::uint64_t>(core::RngPurpose::Removal)};
 }
 }  // namespace
+
+RestWindow rest_window(const Config& c, double dt) {
+  RestWindow w;
+  const auto& rw = c.rest_window;
+  if (rw.time <= 0) return w;
+  w.steps = std::max<std::int64_t>(1, std::llround(rw.time / dt));
+  w.max_displacement = rw.max_displacement;
+  w.mean_displacement = rw.mean_displacement;
+  w.phi = rw.phi;
+  w.constrained_contacts = c.stability.constrained_contacts;
+  w.bulk_phi = [&c](const core::GrainState& first) {
+    const analysis::BulkRegion region = bulk_region(first, c);
+    return std::function<double(const core::GrainState&)>([region](const core::GrainState& s) {
+      return s.has_shapes() ? analysis::exact_fraction_shaped(s, region).phi : analysis::exact_fraction(s, region).phi;
+    });
+  };
+  return w;
+}
 
 Progress preparation_progress(const core::Engine& e, const core::StabilityCertificate& cert) {
   Progress p;
@@ -248,6 +276,7 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   sched.max_time = c.campaign.max_relax_time;
   sched.first_check = c.campaign.first_check_steps;
   sched.max_interval = c.campaign.check_interval;
+  sched.window = rest_window(c, e.dt());
   const std::int64_t start = e.step_count();
   const RelaxOutcome out = relax(e, thresholds(c), sched, stop, [&](const core::Engine& en, const core::StabilityCertificate& cert) {
     if (!progress) return;
@@ -276,6 +305,7 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   r.relaxation_steps = out.steps;
   r.simulated_time = out.time;
   r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
+  record_window(out.window, r.certificate);
   r.rng = removal_key(c);
   r.wall_time = seconds_since(t0);
   result.observables.contact_number = after.z;

@@ -62,6 +62,12 @@ struct StateMeasures {
 /// Measure the engine's current state as the config says.
 StateMeasures measure(const core::Engine& e, const Config& c);
 
+/// The rest window of a removal's relaxation: the config's tolerances
+/// (`stability.window`), its length in steps of `dt` (0 when the config's
+/// window time is 0), and the bulk φ measured in the region that the window's
+/// first state fixes, so that grains moving, not the region, change it.
+RestWindow rest_window(const Config& c, double dt);
+
 /// Checkpoints of a preparation in progress (ledger/preparation.hpp).
 struct PreparationCheckpoints {
   /// Continue from this point instead of inserting afresh (null: fresh).

@@ -262,6 +262,20 @@ std::vector<Field> config_fields(Config& c) {
                            "max |F_net| / (m g) over free grains (fewer than constrained_contacts)", 0, kInf),
                     integer("constrained_contacts", c.stability.constrained_contacts,
                             "force-bearing contacts that make a grain constrained (kinetic_ratio, max_force_ratio)", 1, 1000),
+                    section("window", "rest window: a removal's relaxation ends only when the certificate passes "
+                                      "and, over the last `time` seconds, the packing stayed put",
+                            [&c] {
+                              return std::vector<Field>{
+                                  number("time", c.rest_window.time,
+                                         "window length [s] (0: the certificate alone); keep it below campaign.max_relax_time, or every removal hits that limit", 0, kInf),
+                                  number("max_displacement", c.rest_window.max_displacement,
+                                         "largest displacement of a constrained grain over the window / R", 0, kInf),
+                                  number("mean_displacement", c.rest_window.mean_displacement,
+                                         "mean displacement of the constrained grains over the window / R", 0, kInf),
+                                  number("phi", c.rest_window.phi,
+                                         "largest change of the bulk packing fraction over the window", 0, kInf),
+                              };
+                            }),
                 };
               }),
       section("preparation", "sedimentation into the container (step 0)",
@@ -427,6 +441,8 @@ Config parse_stored_config(const std::string& json_text) {
   // and every grain was held to max_force_ratio.
   if (!has("constrained_contacts")) c.stability.constrained_contacts = 2;
   if (!has("free_force_ratio")) c.stability.free_force_ratio = c.stability.max_force_ratio;
+  // Relaxations ended at the certificate alone before the rest window existed.
+  if (!has("window")) c.rest_window.time = 0;
   return c;
 }
 

@@ -100,6 +100,19 @@ struct CampaignConfig {
   std::int64_t rng_step_offset = 0;
 };
 
+/// The rest window that ends a removal's relaxation with the certificate
+/// (docs/physics.md, "The end of a relaxation"): over the last `time` seconds
+/// no constrained grain moved more than `max_displacement` R, their mean
+/// displacement stayed under `mean_displacement` R, and the bulk φ changed by
+/// less than `phi`. The defaults resolve a tenth of the paper's smallest mean
+/// displacement per removal and a sixth of its mean fall of φ per removal.
+struct RestWindowConfig {
+  double time = 0.05;               ///< window length [s] (0: the certificate alone, as before the window existed)
+  double max_displacement = 5e-4;   ///< largest |Δx| / R of a constrained grain over the window
+  double mean_displacement = 2.5e-5;///< mean |Δx| / R of the constrained grains over the window
+  double phi = 1e-5;                ///< largest |Δφ| of the bulk over the window
+};
+
 /// Measures recorded with every step.
 struct MeasureConfig {
   double bulk_margin_diameters = 4.0;  ///< bulk region: this many diameters from walls, floor and free surface
@@ -121,6 +134,7 @@ struct Config {
   core::Vec3 gravity{0, 0, -9.81};   ///< g [m/s²]
   core::Integration integration;     ///< time step and safety
   core::StabilityThresholds stability; ///< relaxation end criteria
+  RestWindowConfig rest_window;      ///< stability.window: the trailing window of a removal's relaxation
   PreparationConfig preparation;     ///< sedimentation
   CampaignConfig campaign;           ///< removals
   MeasureConfig measure;             ///< measures
@@ -133,7 +147,8 @@ Config parse_config(const std::string& json_text);
 /// the ledger was written take the value that reproduces the code that wrote it,
 /// not today's default: a ledger without `stability.constrained_contacts` was
 /// certified with 2, so it resumes, branches and replays with 2; one without
-/// `stability.free_force_ratio` held free grains to `max_force_ratio`.
+/// `stability.free_force_ratio` held free grains to `max_force_ratio`; one
+/// without `stability.window` ended its relaxations at the certificate alone.
 Config parse_stored_config(const std::string& json_text);
 /// Read and parse a file. Throws ConfigError (also for a missing file).
 Config load_config(const std::string& path);

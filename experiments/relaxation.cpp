@@ -5,7 +5,45 @@
 #include <stdexcept>
 #include <string>
 
+#include "analysis/contacts.hpp"
+
 namespace jamlab::experiments {
+
+WindowMeasures measure_window(const core::GrainState& from, const core::GrainState& now,
+                              const std::vector<std::int32_t>& z, const RestWindow& w, double lx, double ly,
+                              double dphi, std::int64_t steps) {
+  if (from.size() != now.size() || z.size() != now.size())
+    throw std::invalid_argument("measure_window: the two states and the contact counts must hold the same grains");
+  WindowMeasures m;
+  m.steps = steps;
+  m.dphi = dphi;
+  const std::size_t n = now.size();
+  double rsum = 0;
+  for (std::size_t i = 0; i < n; ++i) rsum += now.radius[i];
+  const double r = n > 0 ? rsum / static_cast<double>(n) : 1.0;
+  double largest = 0, sum = 0;
+  std::int64_t constrained = 0, moving_free = 0;
+  // Serial, in storage order: the sums are the same bits for any thread count.
+  for (std::size_t i = 0; i < n; ++i) {
+    core::Vec3 d = now.position[i] - from.position[i];
+    if (lx > 0) d.x -= lx * std::nearbyint(d.x / lx);  // minimum image across a periodic wrap
+    if (ly > 0) d.y -= ly * std::nearbyint(d.y / ly);
+    const double dist = core::norm(d);
+    if (z[i] >= w.constrained_contacts) {
+      largest = std::max(largest, dist);
+      sum += dist;
+      ++constrained;
+    } else if (dist > w.max_displacement * r) {
+      ++moving_free;
+    }
+  }
+  m.max_displacement = largest / r;
+  m.mean_displacement = constrained > 0 ? sum / static_cast<double>(constrained) / r : 0.0;
+  m.moving_free = moving_free;
+  m.passed = m.max_displacement <= w.max_displacement && m.mean_displacement <= w.mean_displacement &&
+             (dphi < 0 || dphi <= w.phi);
+  return m;
+}
 
 std::int64_t max_relax_steps(const RelaxSchedule& schedule, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(schedule.max_time / dt)));
@@ -36,6 +74,38 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
     return true;
   };
   const double dt = engine.dt();
+  const RestWindow& window = schedule.window;
+  const bool windowed = window.steps > 0;
+  if (windowed && schedule.start_steps > 0)
+    throw std::invalid_argument("a relaxation with a rest window cannot restart mid-way (its first state is not kept)");
+  const double lx = engine.scene().periodic.x ? engine.scene().periodic.x_hi - engine.scene().periodic.x_lo : 0.0;
+  const double ly = engine.scene().periodic.y ? engine.scene().periodic.y_hi - engine.scene().periodic.y_lo : 0.0;
+  // The window's first state, its step and the bulk φ in the region it fixes.
+  core::GrainState anchor;
+  std::int64_t anchor_step = 0;
+  std::function<double(const core::GrainState&)> phi_in_region;
+  double anchor_phi = 0;
+  auto start_window = [&] {
+    anchor = engine.grains();
+    anchor_step = out.steps;
+    if (window.bulk_phi) {
+      phi_in_region = window.bulk_phi(anchor);
+      anchor_phi = phi_in_region(anchor);
+    }
+  };
+  // At a check: true when the window has run its length and passed. A window
+  // that has run its length and failed (or whose certificate failed) starts
+  // again here, so the window trails the relaxation by at most one check period.
+  auto window_passes = [&](bool certified) {
+    if (out.steps - anchor_step < window.steps) return false;
+    const double dphi = phi_in_region ? std::abs(phi_in_region(engine.grains()) - anchor_phi) : -1.0;
+    out.window = measure_window(anchor, engine.grains(), analysis::contact_numbers(engine).z, window, lx, ly, dphi,
+                                out.steps - anchor_step);
+    const bool ok = certified && out.window.passed;
+    if (!ok) start_window();
+    return ok;
+  };
+  if (windowed) start_window();
   const std::int64_t max_steps = max_relax_steps(schedule, dt);
   const std::int64_t longest = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(schedule.max_interval / dt)));
   std::int64_t chunk = std::clamp<std::int64_t>(schedule.first_check, 1, longest);
@@ -62,7 +132,7 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
       first = at + chunk - out.steps;
       chunk = std::min(2 * chunk, longest);
     }
-  } else {
+  } else if (!windowed) {
     // A removal that unloaded nothing (a rattler) leaves a certified state: no step needed.
     out.certificate = engine.stability(thresholds);
     if (out.certificate.check(thresholds)) {
@@ -79,7 +149,8 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
     }
     out.certificate = engine.stability(thresholds);
     if (progress) progress(engine, out.certificate);
-    if (out.certificate.check(thresholds)) {
+    const bool certified = out.certificate.check(thresholds);
+    if (windowed ? window_passes(certified) : certified) {
       out.passed = true;
       break;
     }

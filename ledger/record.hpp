@@ -42,6 +42,13 @@ struct Certificate {
   std::int64_t contacts = -1;               ///< force-bearing contacts (-1: not recorded)
   bool passed = false;                      ///< all measures below their thresholds
   bool hit_step_limit = false;              ///< relaxation stopped at its step limit, not by passing
+  /// The last rest window of the relaxation (docs/physics.md, "The end of a
+  /// relaxation"): steps it spanned (-1: no window, the certificate alone).
+  std::int64_t window_steps = -1;
+  double window_max_displacement = kNotComputed;  ///< largest |Δx| / R of a constrained grain over it
+  double window_mean_displacement = kNotComputed; ///< mean |Δx| / R of the constrained grains over it
+  double window_dphi = kNotComputed;              ///< |Δφ| of the bulk over it
+  std::int64_t window_moving_free = -1;           ///< free grains that moved more than the max tolerance over it
 
   /// Copy core's certificate; `hit_limit` says whether the relaxation ran out of steps.
   static Certificate from(const core::StabilityCertificate& c, bool hit_limit);

@@ -47,6 +47,11 @@ void visit_record_fields(F&& f, Rec&... r) {
   f("contacts", r.certificate.contacts...);
   f("certificate_passed", r.certificate.passed...);
   f("hit_step_limit", r.certificate.hit_step_limit...);
+  f("window_steps", r.certificate.window_steps...);
+  f("window_max_displacement", r.certificate.window_max_displacement...);
+  f("window_mean_displacement", r.certificate.window_mean_displacement...);
+  f("window_dphi", r.certificate.window_dphi...);
+  f("window_moving_free", r.certificate.window_moving_free...);
   f("rng_seed", r.rng.seed...);
   f("rng_purpose", r.rng.purpose...);
   f("code_revision", r.code_revision...);

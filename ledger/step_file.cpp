@@ -55,7 +55,9 @@ void write_record(hid_t file, const StepRecord& rec) {
 
 /// Record fields added after format 1 was first written: a step file without
 /// one is older, not damaged, and the field reads as not computed.
-bool added_later(const char* name) { return std::strcmp(name, "free_force_ratio") == 0; }
+bool added_later(const char* name) {
+  return std::strcmp(name, "free_force_ratio") == 0 || std::strncmp(name, "window_", 7) == 0;
+}
 
 StepRecord read_record(hid_t file) {
   StepRecord rec;

@@ -37,3 +37,6 @@ add_test(NAME experiments.AnalyseExample
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/analyse_example_test.sh $<TARGET_FILE:jamlab>
                  ${PROJECT_SOURCE_DIR}/examples/analyse.py)
 set_tests_properties(experiments.AnalyseExample PROPERTIES TIMEOUT 300)
+
+# The rest window that ends a removal's relaxation (in-process, small scenes).
+jamlab_add_gtest(experiments_rest_window_tests rest_window_test.cpp)

@@ -1,0 +1,235 @@
+/// \file rest_window_test.cpp
+/// The rest window that ends a removal's relaxation (experiments/relaxation.hpp,
+/// docs/physics.md "The end of a relaxation"), with the config's default
+/// tolerances:
+/// - a layer of spheres gliding as a whole on a frictionless floor passes the
+///   instantaneous certificate at every check, yet at the paper's compaction
+///   rate it is never certified; the same layer at rest is, after one window;
+/// - measure_window against displacements computed by hand (periodic wrap,
+///   free grains counted apart);
+/// - removals of a small campaign end with the window passed, stay put when
+///   stepped one more window, and are the same bits at 1 and 3 threads and
+///   from a checkpoint restored in a fresh engine.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "experiments/campaign.hpp"
+#include "experiments/config.hpp"
+#include "experiments/relaxation.hpp"
+
+namespace {
+
+using namespace jamlab;
+
+constexpr double kR = 0.005;
+
+/// The paper's mean displacement per removal for z = 3 (Fig. 5): 0.25 % of R.
+constexpr double kPaperDisplacementOverR = 2.5e-3;
+
+/// A 4 x 4 square layer of spheres in a periodic box on a frictionless floor,
+/// neighbours pressed together by 2e-8 m and the floor overlap at its static
+/// value m g / k_n, every grain moving at `vx` along x: with μ = 0 nothing
+/// resists a uniform glide, so the layer creeps at vx for ever while its
+/// forces stay balanced.
+struct Layer {
+  core::Scene scene;
+  std::vector<core::GrainSpec> grains;
+};
+
+Layer gliding_layer(double vx) {
+  Layer l;
+  l.scene.law.kn = 1e5;
+  l.scene.law.restitution = 0.5;
+  l.scene.law.friction = 0.0;
+  l.scene.threads = 1;
+  const double spacing = 2 * kR - 2e-8;
+  const int n = 4;
+  l.scene.walls.push_back(core::Wall::floor(0.0));
+  l.scene.periodic.x = l.scene.periodic.y = true;
+  l.scene.periodic.x_hi = l.scene.periodic.y_hi = n * spacing;
+  const double mass = 2700.0 * 4.0 / 3.0 * M_PI * kR * kR * kR;
+  const double z = kR - mass * 9.81 / l.scene.law.kn;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      core::GrainSpec g;
+      g.radius = kR;
+      g.position = {(i + 0.5) * spacing, (j + 0.5) * spacing, z};
+      g.velocity = {vx, 0, 0};
+      l.grains.push_back(g);
+    }
+  return l;
+}
+
+/// The defaults' window for an engine, without the bulk φ (a single layer has no bulk).
+experiments::RestWindow default_window(const core::Engine& e) {
+  experiments::Config c;
+  experiments::RestWindow w = experiments::rest_window(c, e.dt());
+  w.bulk_phi = {};
+  return w;
+}
+
+/// The removal schedule of the default config with the default window.
+experiments::RelaxSchedule schedule_for(const core::Engine& e, double max_time) {
+  experiments::Config c;
+  experiments::RelaxSchedule s;
+  s.max_time = max_time;
+  s.first_check = c.campaign.first_check_steps;
+  s.max_interval = c.campaign.check_interval;
+  s.window = default_window(e);
+  return s;
+}
+
+TEST(RestWindow, DefaultsResolveTheCreepTheyClaim) {
+  // What docs/physics.md states: the window catches a uniform creep at the
+  // paper's mean displacement per removal spread over up to 5 s.
+  const experiments::RestWindowConfig d;
+  EXPECT_GT(kPaperDisplacementOverR * d.time / 5.0, d.mean_displacement * 0.999);
+  EXPECT_LT(d.time, experiments::Config{}.campaign.max_relax_time);
+}
+
+TEST(RestWindow, LayerAtRestIsCertifiedAfterOneWindow) {
+  Layer l = gliding_layer(0.0);
+  core::Engine e(l.scene, l.grains);
+  const auto sched = schedule_for(e, 1.0);
+  const auto out = experiments::relax(e, {}, sched);
+  ASSERT_TRUE(out.passed);
+  // Not before one window, and within one check period of it.
+  EXPECT_GE(out.steps, sched.window.steps);
+  EXPECT_LE(out.steps, sched.window.steps + std::llround(sched.max_interval / e.dt()) + 1);
+  EXPECT_EQ(out.window.steps, out.steps);
+  EXPECT_LT(out.window.mean_displacement, 1e-6);
+  EXPECT_EQ(out.window.moving_free, 0);
+}
+
+TEST(RestWindow, WithoutAWindowTheLayerAtRestIsCertifiedBeforeAnyStep) {
+  // The certificate alone (stability.window.time = 0): the behaviour the window replaces.
+  Layer l = gliding_layer(0.0);
+  core::Engine e(l.scene, l.grains);
+  auto sched = schedule_for(e, 1.0);
+  sched.window = {};
+  const auto out = experiments::relax(e, {}, sched);
+  ASSERT_TRUE(out.passed);
+  EXPECT_EQ(out.steps, 0);
+  EXPECT_EQ(out.window.steps, -1);
+}
+
+TEST(RestWindow, LayerCreepingAtThePaperRateIsNotCertified) {
+  // The paper's displacement of one removal spread over 4 s.
+  const double v = kPaperDisplacementOverR * kR / 4.0;
+  Layer l = gliding_layer(v);
+  core::Engine e(l.scene, l.grains);
+  const core::StabilityThresholds t;
+  // The instantaneous certificate cannot tell: kinetic ratio ½v²/(gR) ~ 1e-10.
+  int certified_checks = 0, checks = 0;
+  const auto sched = schedule_for(e, 0.2);
+  const auto out = experiments::relax(e, t, sched, nullptr,
+                                      [&](const core::Engine&, const core::StabilityCertificate& c) {
+                                        ++checks;
+                                        certified_checks += c.check(t) ? 1 : 0;
+                                      });
+  EXPECT_FALSE(out.passed);
+  EXPECT_TRUE(out.hit_limit);
+  ASSERT_GT(checks, 10);
+  EXPECT_GE(certified_checks, checks - 3);  // all but the first few, while the floor contacts settle
+  // Every grain moved v · window: the mean is that, to rounding.
+  const double expected = v * static_cast<double>(out.window.steps) * e.dt() / kR;
+  EXPECT_NEAR(out.window.mean_displacement, expected, 1e-3 * expected);
+  EXPECT_GT(out.window.mean_displacement, sched.window.mean_displacement);
+}
+
+TEST(RestWindow, MeasureWindowAgainstHandComputedDisplacements) {
+  core::GrainState a;
+  for (int i = 0; i < 4; ++i) {
+    a.id.push_back(static_cast<core::GrainId>(i));
+    a.position.push_back({0.01 * i, 0.0, 0.005});
+    a.radius.push_back(i < 2 ? 0.004 : 0.006);  // mean radius 0.005
+  }
+  core::GrainState b = a;
+  b.position[0].x += 1e-7;                     // constrained
+  b.position[1].y += 5e-8;                     // constrained
+  b.position[2].x = b.position[2].x + 6e-8 - 0.1;  // constrained, wrapped across the 0.1 m periodic edge
+  b.position[3].z += 1e-5;                     // free: counted, not failing
+  const std::vector<std::int32_t> z{3, 5, 4, 2};
+  experiments::RestWindow w;
+  w.max_displacement = 5e-4;
+  w.mean_displacement = 2.5e-5;
+  w.phi = 1e-5;
+  w.constrained_contacts = 3;
+  auto m = experiments::measure_window(a, b, z, w, 0.1, 0.0, 2e-6, 10);
+  EXPECT_NEAR(m.max_displacement, 1e-7 / 0.005, 1e-12);
+  EXPECT_NEAR(m.mean_displacement, (1e-7 + 5e-8 + 6e-8) / 3.0 / 0.005, 1e-12);
+  EXPECT_EQ(m.moving_free, 1);
+  EXPECT_EQ(m.steps, 10);
+  EXPECT_TRUE(m.passed);
+  // Each tolerance fails the window on its own.
+  b.position[0].x += 3e-6;  // 6.6e-4 R: above max_displacement
+  EXPECT_FALSE(experiments::measure_window(a, b, z, w, 0.1, 0.0, 2e-6, 10).passed);
+  b.position[0].x -= 3e-6;
+  EXPECT_FALSE(experiments::measure_window(a, b, z, w, 0.1, 0.0, 2e-5, 10).passed);  // Δφ
+  w.mean_displacement = 1e-5;
+  EXPECT_FALSE(experiments::measure_window(a, b, z, w, 0.1, 0.0, 2e-6, 10).passed);  // mean 1.4e-5 R
+  EXPECT_THROW(experiments::measure_window(a, b, {3, 3}, w, 0, 0, -1, 1), std::invalid_argument);
+}
+
+/// A small campaign config: 200 spheres in a cylinder, the default window.
+experiments::Config small_campaign(int threads) {
+  experiments::Config c;
+  c.seed = 77;
+  c.threads = threads;
+  c.grains.count = 200;
+  c.container.radius = 0.025;
+  c.preparation.medium.friction = 0.5;
+  c.preparation.max_time = 2.0;
+  c.campaign.removals = 2;
+  c.measure.bulk_margin_diameters = 1.0;
+  return c;
+}
+
+bool same_positions(const core::GrainState& x, const core::GrainState& y) {
+  return x.size() == y.size() &&
+         std::memcmp(x.position.data(), y.position.data(), x.size() * sizeof(core::Vec3)) == 0 &&
+         std::memcmp(x.velocity.data(), y.velocity.data(), x.size() * sizeof(core::Vec3)) == 0;
+}
+
+TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRestart) {
+  experiments::Config c = small_campaign(1);
+  experiments::StepResult prep;
+  auto e = experiments::prepare(c, prep, nullptr, {});
+  ASSERT_TRUE(prep.record.certificate.passed);
+  const core::Checkpoint start = e->checkpoint();
+  for (std::int64_t k = 1; k <= c.campaign.removals; ++k) {
+    const auto res = experiments::removal_step(*e, c, k, nullptr, {});
+    ASSERT_TRUE(res.record.certificate.passed) << "removal " << k;
+    const auto& cert = res.record.certificate;
+    EXPECT_GE(cert.window_steps, std::llround(c.rest_window.time / e->dt())) << "removal " << k;
+    EXPECT_LE(cert.window_mean_displacement, c.rest_window.mean_displacement);
+    EXPECT_LE(cert.window_dphi, c.rest_window.phi);
+    // Stepped one more window, the packing stays within the tolerances.
+    const core::GrainState settled = e->grains();
+    core::Engine more(experiments::scene_for(c, c.campaign.medium), e->checkpoint());
+    more.step(std::llround(c.rest_window.time / more.dt()));
+    experiments::RestWindow w = experiments::rest_window(c, more.dt());
+    std::vector<std::int32_t> z(settled.size(), 0);
+    for (const auto& ct : more.contacts()) {
+      ++z[ct.i];
+      if (ct.j >= 0) ++z[static_cast<std::size_t>(ct.j)];
+    }
+    const auto m = experiments::measure_window(settled, more.grains(), z, w, 0, 0, -1, 0);
+    EXPECT_TRUE(m.passed) << "removal " << k << ": moved " << m.mean_displacement << " R on average, at most "
+                          << m.max_displacement << " R one window later";
+  }
+  const core::GrainState one_thread = e->grains();
+
+  // Three threads (parallel from any grain count), and a fresh engine from the step-0 checkpoint.
+  experiments::Config c3 = small_campaign(3);
+  core::Scene sc3 = experiments::scene_for(c3, c3.campaign.medium);
+  sc3.parallel_min_grains = 1;
+  core::Engine e3(sc3, start);
+  for (std::int64_t k = 1; k <= c.campaign.removals; ++k) experiments::removal_step(e3, c3, k, nullptr, {});
+  EXPECT_TRUE(same_positions(one_thread, e3.grains()));
+}
+
+}  // namespace
