@@ -288,7 +288,8 @@ TEST(RestitutionScope, SymmetricThreeSphereLine) {
 /// linear spring-dashpot contacts with the law's C_n = 2ζ sqrt(m* k),
 /// classical RK4 at h = t_c/4000 with the active contacts frozen over a step
 /// and every opening or closing located by bisection of the step (so each
-/// step integrates a smooth linear ODE; error far below 1e-8).
+/// step integrates a smooth linear ODE; SphereOnTheFloorHitFromAbove checks
+/// that h = t_c/1000 gives the same answer to 1e-9 of v; measured 4e-12).
 struct LineReference {
   std::vector<double> z, v, m, r;
   double e = 0.5;
@@ -387,8 +388,15 @@ TEST(RestitutionScope, SphereOnTheFloorHitFromAbove) {
     ref.z = {kRadius, 3 * kRadius + 1e-9};
     ref.v = {0.0, -kSpeed};
     const double t_end = 12.0 * analytic_contact_time(e, 0.5 * sphere_mass());
+    LineReference coarse = ref;
     ref.run(t_end, analytic_contact_time(e, 0.5 * sphere_mass()) / 4000.0);
+    coarse.run(t_end, analytic_contact_time(e, 0.5 * sphere_mass()) / 1000.0);
     const double va_ref = ref.v[0], vb_ref = ref.v[1];
+    // The reference's own error: four times the step changes it by far less
+    // than the bound below.
+    const double self = std::max(std::abs(coarse.v[0] - va_ref), std::abs(coarse.v[1] - vb_ref)) / kSpeed;
+    std::printf("[measure] line reference e=%.1f: h = t_c/1000 vs t_c/4000 differ by %.2e of v\n", e, self);
+    EXPECT_LT(self, 1e-9);
     // Every contact is over, and the spheres fly apart upwards.
     ASSERT_GT(va_ref, 0.0);
     ASSERT_GT(vb_ref, va_ref);
