@@ -5,8 +5,12 @@
 /// a = g sin θ / (1 + I/(mR²)) = (5/7) g sin θ with the friction F = (2/7) m g
 /// sin θ, admissible while F <= μ m g cos θ, i.e. tan θ <= (7/2) μ. Above, the
 /// sphere slides under kinetic friction μ m g cos θ: a = g (sin θ - μ cos θ).
-/// (The engine's torque lever is R - δ/2 with the static overlap
-/// δ = m g cos θ / k_n ≈ 3e-5 R: a 1e-5 effect on the rolling acceleration.)
+/// The engine's contact point, and so the torque lever and the rolling
+/// constraint, sits at r = R - δ/2 with the static overlap
+/// δ = m g cos θ / k_n ≈ 2.8e-5 R cos θ: a = g sin θ / (1 + I/(m r²)), lower
+/// than (5/7) g sin θ by (2/7) δ/R ≈ 8e-6 cos θ. The test uses r (measured
+/// 2026-12-20: the R-formula is off by 7.8e-6 at 10°, the r-formula by
+/// 2.3e-13 at most), so it sees the lever.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,8 +30,12 @@ constexpr double kMu = 0.4;
 constexpr double kWindowStart = 0.02;
 /// The end of the measurement window [s].
 constexpr double kWindowEnd = 0.08;
-/// Tolerance of the brief (relative).
-constexpr double kTol = 0.01;
+/// Tolerances (relative). Rolling: the window starts after the release
+/// transient, whose decay e^{-64} is gone; what is left is round-off
+/// (measured 2.3e-13). Sliding: a constant force, integrated exactly by
+/// velocity Verlet (measured 2.0e-14).
+constexpr double kRollingTol = 1e-10;
+constexpr double kSlidingTol = 1e-12;
 
 /// Downslope acceleration measured over the window, from the velocity
 /// component along the downslope direction s.
@@ -65,13 +73,20 @@ TEST_P(Incline, RollsOrSlides) {
   const double deg = GetParam();
   const double th = deg * kPi / 180.0;
   const bool rolls = std::tan(th) < 3.5 * kMu;
-  const double expected = rolls ? 5.0 / 7.0 * kG * std::sin(th)
+  const double delta = sphere_mass() * kG * std::cos(th) / kStiffness;
+  const double r = kRadius - 0.5 * delta;  // the engine's lever
+  const double i_over_mr2 = 0.4 * kRadius * kRadius / (r * r);
+  const double expected = rolls ? kG * std::sin(th) / (1.0 + i_over_mr2)
                                 : kG * (std::sin(th) - kMu * std::cos(th));
   const double a = measured_acceleration(th, kMu);
   report(std::string("incline ") + (rolls ? "rolling" : "sliding") + " theta=" +
              std::to_string(static_cast<int>(deg)) + " accel [m/s^2]",
          expected, a);
-  EXPECT_LT(rel_err(a, expected), kTol);
+  EXPECT_LT(rel_err(a, expected), rolls ? kRollingTol : kSlidingTol);
+  if (rolls) {  // the lever is seen: (5/7) g sin θ, the rigid sphere's answer, is off by (2/7) δ/R
+    const double rigid = 5.0 / 7.0 * kG * std::sin(th);
+    EXPECT_GT(rel_err(a, rigid), 0.5 * (2.0 / 7.0) * delta / kRadius);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Validation, Incline, ::testing::Values(10.0, 30.0, 50.0, 60.0, 75.0),
