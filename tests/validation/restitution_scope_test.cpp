@@ -371,57 +371,137 @@ struct LineReference {
   }
 };
 
+/// The contact events' guards, replicated from docs/physics.md on the
+/// engine's state before a step (x, v and the last forces F; the half-step
+/// velocity is v + (dt/2) F/m, the prediction v + dt F/m, the drift
+/// x + dt v_half): a start event applies while the contact closes and the
+/// other forces change its normal velocity over half a step by at most half
+/// of it (and the series' g >= 0), an end event while it separates at the
+/// full-step speed s and h |a_ext| <= s/2. Counted per kind, so a test can
+/// show that the case it covers is one where the corrections switch off.
+struct EventCounts {
+  int start_applied = 0, start_skipped = 0, end_applied = 0, end_skipped = 0;
+};
+
+/// Spheres on the z axis above the floor z = 0: contact 0 is floor–sphere 0,
+/// contact k is sphere k-1 – sphere k. Counts the events of the next step.
+void count_events(const Engine& en, double e, EventCounts& c) {
+  const auto& g = en.grains();
+  const std::size_t n = g.size();
+  const double dt = en.dt(), h = 0.5 * dt;
+  std::vector<double> vh(n), vp(n), zn(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = g.force[i].z / g.mass[i];
+    vh[i] = g.velocity[i].z + h * a;
+    vp[i] = g.velocity[i].z + dt * a;
+    zn[i] = g.position[i].z + dt * vh[i];
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    double d_old, d_new, vnh, vnp, mstar;
+    if (k == 0) {
+      d_old = g.radius[0] - g.position[0].z, d_new = g.radius[0] - zn[0];
+      vnh = vh[0], vnp = vp[0], mstar = g.mass[0];
+    } else {
+      const double rr = g.radius[k - 1] + g.radius[k];
+      d_old = rr - (g.position[k].z - g.position[k - 1].z), d_new = rr - (zn[k] - zn[k - 1]);
+      vnh = vh[k] - vh[k - 1], vnp = vp[k] - vp[k - 1];
+      mstar = g.mass[k - 1] * g.mass[k] / (g.mass[k - 1] + g.mass[k]);
+    }
+    const double w = std::sqrt(kStiffness / mstar), tau = w * dt, z0 = zeta_of(e);
+    const double k2 = (20 * z0 * z0 - 11) / 24, k3 = z0 * (4 * z0 * z0 - 3) / 4;
+    const double cn = 2 * z0 * std::sqrt(mstar * kStiffness) * (tau <= 0.5 ? std::exp(tau * tau * (k2 + k3 * tau)) : 1.0);
+    const double zc = cn / (2 * std::sqrt(mstar * kStiffness));
+    if (d_old <= 0 && d_new > 0) {
+      bool ok = tau <= 0.5 && vnh < 0 && std::abs(vnp - vnh) <= 0.5 * std::abs(vnh);
+      if (ok) {
+        const double p = std::min(w * d_new / -vnh, tau);
+        ok = 1 - p * (2 * zc + p * (0.5 + p * (2.0 / 3.0) * zc)) >= 0;
+      }
+      (ok ? c.start_applied : c.start_skipped)++;
+    } else if (d_old > 0 && d_new <= 0) {
+      const double sp = 2 * vnh - vnp;
+      const double a_ext = (vnp - vnh) / h - (kStiffness * d_old - cn * sp) / mstar;
+      const bool ok = tau <= 0.5 && sp > 0 && h * std::abs(a_ext) <= 0.5 * sp;
+      (ok ? c.end_applied : c.end_skipped)++;
+    }
+  }
+}
+
 /// A sphere resting on the floor (touching it at zero overlap, no gravity)
-/// is hit from above by an equal sphere at v: the lower sphere is in two
-/// contacts at once (floor and the upper sphere), and rebounds off the floor
-/// into the upper one again. Expectation: the final velocities of the
-/// reference integrator (LineReference) for the same law. Checked: both final
-/// velocities, error relative to v, to 1e-3 (measured 2026-12-20, worst over
-/// 20 phases at the default dt: 2.3e-4, 1.8e-4, 1.7e-4 at e = 0.1, 0.5, 0.9).
+/// is hit from above at v, by an equal sphere and by one of twice the radius
+/// (8 times the mass): the lower sphere is in two contacts at once (floor and
+/// the upper sphere) and is struck repeatedly. This is where the corrections
+/// switch off: pushed from rest into the floor, the lower sphere's floor
+/// contact starts with a closing speed that the upper contact's force
+/// changes by more than half in half a step, so its start event is skipped
+/// and the contact takes the plain step (count_events, a replication of the
+/// guards: 10 to 12 of the 40 start events over 20 phases in every case;
+/// the test requires some). Expectation: the final velocities of the
+/// reference integrator (LineReference) for the same law. Measured
+/// 2026-12-20, worst error over 20 phases at the default dt, relative to v:
+/// equal spheres 2.3e-4, 1.8e-4, 1.7e-4 (e = 0.1, 0.5, 0.9); upper sphere
+/// 2R 5.5e-4, 1.2e-4, 2.7e-4. Held to kStackBound.
+constexpr double kStackBound = 1e-3;
+
 TEST(RestitutionScope, SphereOnTheFloorHitFromAbove) {
   constexpr int kMultiPhases = 20;
-  for (double e : {0.1, 0.5, 0.9}) {
-    LineReference ref;
-    ref.e = e;
-    ref.m = {sphere_mass(), sphere_mass()};
-    ref.r = {kRadius, kRadius};
-    ref.z = {kRadius, 3 * kRadius + 1e-9};
-    ref.v = {0.0, -kSpeed};
-    const double t_end = 12.0 * analytic_contact_time(e, 0.5 * sphere_mass());
-    LineReference coarse = ref;
-    ref.run(t_end, analytic_contact_time(e, 0.5 * sphere_mass()) / 4000.0);
-    coarse.run(t_end, analytic_contact_time(e, 0.5 * sphere_mass()) / 1000.0);
-    const double va_ref = ref.v[0], vb_ref = ref.v[1];
-    // The reference's own error: four times the step changes it by far less
-    // than the bound below.
-    const double self = std::max(std::abs(coarse.v[0] - va_ref), std::abs(coarse.v[1] - vb_ref)) / kSpeed;
-    std::printf("[measure] line reference e=%.1f: h = t_c/1000 vs t_c/4000 differ by %.2e of v\n", e, self);
-    EXPECT_LT(self, 1e-9);
-    // Every contact is over, and the spheres fly apart upwards.
-    ASSERT_GT(va_ref, 0.0);
-    ASSERT_GT(vb_ref, va_ref);
-    double worst = 0;
-    for (int i = 0; i < kMultiPhases; ++i) {
-      const double phase = (i + 0.5) / kMultiPhases;
-      Scene sc = zero_gravity_scene(e, 0.5);
-      sc.walls = {Wall::floor(0.0)};
-      GrainSpec a, b;
-      a.position = {0, 0, kRadius};
-      b.position = {0, 0, 4 * kRadius};
-      const double dt = Engine(sc, {a, b}).dt();
-      b.position = {0, 0, 3 * kRadius + kSpeed * dt * (3.0 + phase)};
-      b.velocity = {0, 0, -kSpeed};
-      Engine en(sc, {a, b});
-      en.step(static_cast<std::int64_t>(t_end / dt) + 10);
-      ASSERT_EQ(en.diagnostics().contacts, 0);
-      const auto& g = en.grains();
-      worst = std::max({worst, std::abs(g.velocity[0].z - va_ref) / kSpeed,
-                        std::abs(g.velocity[1].z - vb_ref) / kSpeed});
+  for (double ru : {kRadius, 2.0 * kRadius}) {
+    for (double e : {0.1, 0.5, 0.9}) {
+      const double ml = sphere_mass(), mu = sphere_mass(ru);
+      const double tc = analytic_contact_time(e, ml * mu / (ml + mu));
+      LineReference ref;
+      ref.e = e;
+      ref.m = {ml, mu};
+      ref.r = {kRadius, ru};
+      ref.z = {kRadius, 2 * kRadius + ru + 1e-9};
+      ref.v = {0.0, -kSpeed};
+      const double t_end = 16.0 * tc;
+      LineReference coarse = ref;
+      ref.run(t_end, tc / 4000.0);
+      coarse.run(t_end, tc / 1000.0);
+      const double va_ref = ref.v[0], vb_ref = ref.v[1];
+      // The reference's own error: four times the step changes it by far less
+      // than the bound below.
+      const double self = std::max(std::abs(coarse.v[0] - va_ref), std::abs(coarse.v[1] - vb_ref)) / kSpeed;
+      const std::string tag = std::string(ru > kRadius ? "upper 2R" : "equal") + " e=" + std::to_string(e).substr(0, 3);
+      std::printf("[measure] line reference %s: h = t_c/1000 vs t_c/4000 differ by %.2e of v\n", tag.c_str(), self);
+      EXPECT_LT(self, 1e-9);
+      // Every contact is over, and the spheres fly apart upwards.
+      ASSERT_GT(va_ref, 0.0) << tag;
+      ASSERT_GT(vb_ref, va_ref) << tag;
+      double worst = 0;
+      EventCounts events;
+      for (int i = 0; i < kMultiPhases; ++i) {
+        const double phase = (i + 0.5) / kMultiPhases;
+        Scene sc = zero_gravity_scene(e, 0.5);
+        sc.walls = {Wall::floor(0.0)};
+        GrainSpec a, b;
+        a.position = {0, 0, kRadius};
+        b.radius = ru;
+        b.position = {0, 0, 4 * kRadius + ru};
+        const double dt = Engine(sc, {a, b}).dt();
+        b.position = {0, 0, 2 * kRadius + ru + kSpeed * dt * (3.0 + phase)};
+        b.velocity = {0, 0, -kSpeed};
+        Engine en(sc, {a, b});
+        const std::int64_t steps = static_cast<std::int64_t>(t_end / dt) + 10;
+        for (std::int64_t k = 0; k < steps; ++k) {
+          count_events(en, e, events);
+          en.step(1);
+        }
+        ASSERT_EQ(en.diagnostics().contacts, 0) << tag;
+        const auto& g = en.grains();
+        worst = std::max({worst, std::abs(g.velocity[0].z - va_ref) / kSpeed,
+                          std::abs(g.velocity[1].z - vb_ref) / kSpeed});
+      }
+      std::printf("[measure] sphere on the floor hit from above, %s: reference v_lower %.6f v_upper %.6f "
+                  "(units of v); events over %d phases: start %d applied %d skipped, end %d applied %d "
+                  "skipped; worst |error|/v %.3e\n",
+                  tag.c_str(), va_ref / kSpeed, vb_ref / kSpeed, kMultiPhases, events.start_applied,
+                  events.start_skipped, events.end_applied, events.end_skipped, worst);
+      EXPECT_LT(worst, kStackBound) << tag;
+      EXPECT_GT(events.start_skipped, 0) << tag << ": no event took the plain step";
+      EXPECT_GT(events.start_applied + events.end_applied, 0) << tag;
     }
-    std::printf("[measure] sphere on the floor hit from above e=%.1f: reference v_lower %.6f v_upper %.6f "
-                "(units of v), worst |error|/v over %d phases %.3e\n",
-                e, va_ref / kSpeed, vb_ref / kSpeed, kMultiPhases, worst);
-    EXPECT_LT(worst, 1e-3) << "e = " << e;
   }
 }
 
