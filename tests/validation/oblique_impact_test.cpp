@@ -25,8 +25,9 @@
 /// ε m v_n is a fraction ε/(1+e) of the normal impulse: 3.4% at e = 0.5,
 /// 0.11% at e = 0.9, 1e-5 at e = 0.99 (closed form in binary_collision_test,
 /// ClippedLaw). So the default law is tested at e = 0.9 and 0.99 against the
-/// formula with the input e (off by ≤ 0.11%, inside the 1% tolerance), and
-/// clip_tensile = true is tested at e = 0.5 against the formula with the
+/// formula with the compressive phase's restitution e_c in place of e
+/// (compressive_restitution; the input e would be off by 0.11 % at e = 0.9),
+/// and clip_tensile = true is tested at e = 0.5 against the formula with the
 /// measured normal restitution e_m of the same impact in place of e: there the
 /// normal force is never tensile, friction is μF_n at every step, and
 /// Δv_t = μ Δv_n exactly.
@@ -52,13 +53,35 @@ constexpr double kMu = 0.1;
 constexpr double kSpeed = 0.1;
 /// Steps per contact time (the engine default t_c/50).
 constexpr double kStepsPerContact = 50.0;
-/// Relative tolerance of the brief for the sliding-regime ratios and spins.
-constexpr double kTol = 0.01;
+/// Relative tolerance of the sliding-regime ratios and spins (the brief's
+/// was 1 %). Measured 2026-12-20 against the formulas with e_c: at most
+/// 4.9e-4 (wall, initial spin: Δv_x), 3.0e-4 (equal pair), 2.5e-4 (unequal
+/// pair), 2.7e-4 (incidence sweep): the scheme at t_c/50 and the lever
+/// R - δ/2 (δ/R ≈ 2e-3 at 0.1 m/s).
+constexpr double kTol = 1.5e-3;
+/// Normal restitution of the oblique pair impacts: the line of centres turns
+/// during the contact (measured 1.16e-3 equal, 9.8e-4 unequal).
+constexpr double kPairNormalTol = 3e-3;
+/// The unequal pair's tangential velocity changes, compared as changes:
+/// the turning line of centres mixes about (v_t/v_n)(v_t t_c/(R_A + R_B))
+/// of v_n into them, up to ~6e-3 of the change here (measured 2.4e-3).
+constexpr double kPairChangeTol = 5e-3;
 /// Incidence angles from the normal [deg]; all satisfy tan θ > 3.5 μ(1+e)
 /// (≤ 0.70 for the cases below, i.e. θ > 35°).
 constexpr double kAnglesDeg[] = {45.0, 60.0, 75.0};
 /// Relative tolerance of the no-slip case: no tangential force at all.
 constexpr double kNoSlipTol = 1.0e-9;
+
+/// The restitution of the compressive phase alone, e_c = |u(t*)|/u₀ at t*
+/// where the default law's normal force k_n δ + C_n δ' reaches zero (the
+/// clipped law's closed form, binary_collision_test's ClippedLaw): friction
+/// acts only while the force is compressive, so the friction impulse is
+/// μ (1 + e_c) m* v_n, not μ (1 + e) m* v_n (0.11 % more at e = 0.9).
+double compressive_restitution(double e) {
+  const double z = zeta_of(e), wd = std::sqrt(1.0 - z * z);
+  const double phi = kPi - std::atan(2.0 * z * wd / (1.0 - 2.0 * z * z));
+  return std::exp(-z * phi / wd) * std::abs(std::cos(phi) - (z / wd) * std::sin(phi));
+}
 
 /// Result of one sphere–wall impact.
 struct WallImpact {
@@ -120,7 +143,7 @@ TEST_P(ObliqueWallImpact, TangentialRestitutionAndSpin) {
     ASSERT_GT(std::tan(th), 3.5 * kMu * (1.0 + c.e)) << "not in the gross-sliding regime";
     const WallImpact r = impact_on_floor(c.e, c.clip, {vt, 0, -vn}, {0, 0, 0});
     // e in the formula: the law's e (default law), or the measured one (clipped).
-    const double e_use = c.clip ? r.normal_restitution : c.e;
+    const double e_use = c.clip ? r.normal_restitution : compressive_restitution(c.e);
     const double ratio_expected = 1.0 - kMu * (1.0 + e_use) / std::tan(th);
     const double spin_expected = 2.5 * kMu * (1.0 + e_use) * vn / kRadius;  // about +y
     const std::string tag = "oblique " + std::string(c.clip ? "clipped" : "default") +
@@ -157,8 +180,9 @@ TEST(ObliqueWallImpact, InitialSpinGrossSliding) {
     const double w0 = (kVt - s0) / kRadius;  // ω_y giving slip s0
     const WallImpact r = impact_on_floor(kE, false, {kVt, 0, -kVn}, {0, w0, 0});
     const double sign = s0 > 0 ? 1.0 : -1.0;  // friction opposes the slip
-    const double dw_expected = sign * 2.5 * kMu * (1.0 + kE) * kVn / kRadius;
-    const double dv_expected = -sign * kMu * (1.0 + kE) * kVn;
+    const double ec = compressive_restitution(kE);
+    const double dw_expected = sign * 2.5 * kMu * (1.0 + ec) * kVn / kRadius;
+    const double dv_expected = -sign * kMu * (1.0 + ec) * kVn;
     const std::string tag = "initial spin slip=" + std::to_string(s0).substr(0, 5);
     report(tag + " delta omega_y", dw_expected, r.w_after.y - w0);
     report(tag + " delta v_x", dv_expected, r.v_after.x - kVt);
@@ -216,8 +240,9 @@ TEST(ObliquePairImpact, GrossSliding) {
   ASSERT_GT(kVt, 3.5 * kMu * (1.0 + kE) * kVn);
   const PairImpact r =
       impact_pair(kE, {0.5 * kVt, 0, 0.5 * kVn}, {0, 0, 0}, {-0.5 * kVt, 0, -0.5 * kVn}, {0, 0, 0});
-  const double dv = kMu * (1.0 + kE) * kVn / 2.0;
-  const double dw = 1.25 * kMu * (1.0 + kE) * kVn / kRadius;
+  const double ec = compressive_restitution(kE);
+  const double dv = kMu * (1.0 + ec) * kVn / 2.0;
+  const double dw = 1.25 * kMu * (1.0 + ec) * kVn / kRadius;
   report("pair gross sliding v_x(A)", 0.5 * kVt - dv, r.va.x);
   report("pair gross sliding v_x(B)", -0.5 * kVt + dv, r.vb.x);
   report("pair gross sliding omega_y(A)", -dw, r.wa.y);
@@ -226,9 +251,9 @@ TEST(ObliquePairImpact, GrossSliding) {
   EXPECT_LT(rel_err(r.vb.x, -0.5 * kVt + dv), kTol);
   EXPECT_LT(rel_err(r.wa.y, -dw), kTol);
   EXPECT_LT(rel_err(r.wb.y, -dw), kTol);
-  // Normal restitution of the pair, for the record (tolerance as above).
+  // Normal restitution of the pair, for the record.
   report("pair gross sliding normal restitution", kE, (r.vb.z - r.va.z) / kVn);
-  EXPECT_LT(rel_err((r.vb.z - r.va.z) / kVn, kE), kTol);
+  EXPECT_LT(rel_err((r.vb.z - r.va.z) / kVn, kE), kPairNormalTol);
 }
 
 /// Chung & Ooi test 7 (b): no slip at the contact point, hence no tangential
@@ -433,7 +458,8 @@ TEST(ObliqueStickSlip, EngineFollowsTheReferenceThroughTheTransition) {
 /// R_i μ J_n / I_i = 2.5 μ J_n/(m_i R_i), both in the -y sense (as for the
 /// equal pair); gross sliding needs the relative slip above
 /// μ J_n (1/m_A + 1/m_B + R_A²/I_A + R_B²/I_B) = 3.5 μ(1+e) v_n. Low speeds
-/// as in ObliquePairImpact.GrossSliding (the line of centres turns little).
+/// as in ObliquePairImpact.GrossSliding (the line of centres turns little);
+/// J_n with the compressive restitution e_c, as there.
 TEST(ObliquePairImpact, UnequalSpheresGrossSliding) {
   constexpr double kE = 0.9;
   constexpr double kVn = 0.01, kVt = 0.02;
@@ -455,7 +481,7 @@ TEST(ObliquePairImpact, UnequalSpheresGrossSliding) {
   Engine en(sc, {a, b});
   ASSERT_TRUE(run_through_contact(en, [&] { return pair_overlap(en); }, 400));
   const auto& g = en.grains();
-  const double jn = (1.0 + kE) * mstar * kVn;
+  const double jn = (1.0 + compressive_restitution(kE)) * mstar * kVn;
   const double va = a.velocity.x - kMu * jn / ma, vb = b.velocity.x + kMu * jn / mb;
   const double wa = -2.5 * kMu * jn / (ma * ra), wb = -2.5 * kMu * jn / (mb * rb);
   report("unequal pair gross sliding v_x(A)", va, g.velocity[0].x);
@@ -463,15 +489,15 @@ TEST(ObliquePairImpact, UnequalSpheresGrossSliding) {
   report("unequal pair gross sliding omega_y(A)", wa, g.angular_velocity[0].y);
   report("unequal pair gross sliding omega_y(B)", wb, g.angular_velocity[1].y);
   report("unequal pair normal restitution", kE, (g.velocity[1].z - g.velocity[0].z) / kVn);
-  // Tolerances as the equal pair's (kTol of each change; the changes are
-  // what friction does, so they are compared, not the totals).
-  EXPECT_LT(rel_err(g.velocity[0].x - a.velocity.x, va - a.velocity.x), kTol);
-  EXPECT_LT(rel_err(g.velocity[1].x - b.velocity.x, vb - b.velocity.x), kTol);
+  // The velocity changes are what friction does, so they are compared, not
+  // the totals (kPairChangeTol); the spins start from zero (kTol).
+  EXPECT_LT(rel_err(g.velocity[0].x - a.velocity.x, va - a.velocity.x), kPairChangeTol);
+  EXPECT_LT(rel_err(g.velocity[1].x - b.velocity.x, vb - b.velocity.x), kPairChangeTol);
   EXPECT_LT(rel_err(g.angular_velocity[0].y, wa), kTol);
   EXPECT_LT(rel_err(g.angular_velocity[1].y, wb), kTol);
-  // Normal restitution to kTol too: the line of centres turns during the
-  // contact (measured 9.8e-4, as for the equal pair).
-  EXPECT_LT(rel_err((g.velocity[1].z - g.velocity[0].z) / kVn, kE), kTol);
+  // Normal restitution: the line of centres turns during the contact
+  // (measured 9.8e-4, as for the equal pair).
+  EXPECT_LT(rel_err((g.velocity[1].z - g.velocity[0].z) / kVn, kE), kPairNormalTol);
   // Momentum: exactly conserved by equal and opposite forces.
   EXPECT_LT(std::abs(ma * g.velocity[0].x + mb * g.velocity[1].x), 1e-15);
 }
