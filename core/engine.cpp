@@ -341,6 +341,7 @@ void Engine::validate_scene() const {
   if (!(l.restitution > 0.0 && l.restitution <= 1.0))
     bad("contact law: restitution must be in (0, 1], got " + fmt(l.restitution));
   if (!(l.friction >= 0.0)) bad("contact law: friction must be >= 0, got " + fmt(l.friction));
+  if (std::isnan(l.wall_friction)) bad("contact law: wall_friction must be a number (negative: the grains' friction)");
   if (!(l.kt_over_kn >= 0.0)) bad("contact law: kt_over_kn must be >= 0, got " + fmt(l.kt_over_kn));
   if (!(l.ct_over_cn >= 0.0)) bad("contact law: ct_over_cn must be >= 0, got " + fmt(l.ct_over_cn));
   if (!(scene_.fluid.viscosity >= 0.0)) bad("fluid: viscosity must be >= 0");

@@ -34,6 +34,8 @@ LawConstants make_law_constants(const ContactLaw& law) {
 ForceKernel::ForceKernel(const Scene& scene, double skin, double dt)
     : scene_(scene), law_(make_law_constants(scene.law)), skin_(skin), dt_(dt),
       zeta_(damping_ratio(scene.law.restitution)) {
+  wall_law_ = law_;
+  if (scene.law.wall_friction >= 0.0) wall_law_.mu = scene.law.wall_friction;
   if (scene.periodic.x) lx_ = scene.periodic.x_hi - scene.periodic.x_lo;
   if (scene.periodic.y) ly_ = scene.periodic.y_hi - scene.periodic.y_lo;
 }
@@ -585,7 +587,7 @@ double ForceKernel::shaped_wall_forces(const GrainState& s, const Vec3& v_eval, 
     // Wall at rest: velocity of the wall relative to the grain's contact point.
     const Vec3 vrel_mid = -(s.velocity[k] + cross(s.angular_velocity[k], r));
     const Vec3 vrel = -(v_eval + cross(w_eval, r));
-    const ContactForce cf = evaluate_contact(law_, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt,
+    const ContactForce cf = evaluate_contact(wall_law_, nrm, delta, vrel_mid, vrel, wall_damping_[k], dt,
                                              walls.spring[slot], update);
     f += cf.force;
     tq += cross(r, cf.force);
@@ -770,7 +772,7 @@ SphereGrainView ForceKernel::sphere_grain_view(GrainState& s, const Vec3* ve, co
   v.woverlap = walls.overlap.data();
   v.wflags = walls.flags.data();
   v.wwarm = walls.warm.empty() ? nullptr : walls.warm.data();
-  v.law = law_;
+  v.law = wall_law_;
   v.gravity = scene_.gravity;
   v.rho_f = scene_.fluid.density;
   v.eta = scene_.fluid.viscosity;

@@ -313,6 +313,7 @@ class ForceKernel {
 
   Scene scene_;
   LawConstants law_;
+  LawConstants wall_law_;  ///< law_ with the walls' μ (ContactLaw::wall_friction)
   double skin_;
   double dt_;           ///< the time step the damping is calibrated to
   double zeta_ = 0;     ///< damping ratio ζ of the law

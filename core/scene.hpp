@@ -19,6 +19,9 @@ struct ContactLaw {
   double restitution = 0.5;          ///< normal restitution e in (0, 1] (paper: 0.5)
   double ct_over_cn = 0.5;           ///< C_t / C_n (LAMMPS' default gamma_t = gamma_n / 2)
   double friction = 0.5;             ///< Coulomb coefficient μ >= 0 (paper: 0 to 1000)
+  /// Coulomb coefficient of grain–wall contacts; negative: the grains'
+  /// `friction`. The paper does not give its walls' friction (docs/physics.md).
+  double wall_friction = -1.0;
   /// Clip the normal force at zero (no tensile damping force at the end of a
   /// contact). Off by default: eq. 1 with C_n from e gives e exactly only
   /// when the small tensile tail is kept.

@@ -187,6 +187,8 @@ std::vector<Field> medium_fields(PhaseMedium& m) {
       number("friction", m.friction, "Coulomb friction coefficient mu", 0, kInf),
       number("viscosity", m.viscosity, "fluid viscosity eta [Pa s]; Stokes drag when > 0", 0, kInf),
       number("fluid_density", m.fluid_density, "fluid density [kg/m^3]; buoyancy when > 0", 0, kInf),
+      number("wall_friction", m.wall_friction,
+             "Coulomb friction at the floor and side walls (negative, the default: the grains' friction)", -1, kInf),
   };
 }
 
@@ -530,6 +532,7 @@ core::Scene scene_for(const Config& c, const PhaseMedium& m) {
   core::Scene sc;
   sc.law = c.contact;
   sc.law.friction = m.friction;
+  sc.law.wall_friction = m.wall_friction;
   sc.fluid.viscosity = m.viscosity;
   sc.fluid.density = m.fluid_density;
   sc.gravity = c.gravity;

@@ -62,6 +62,7 @@ struct PhaseMedium {
   double friction = 0.5;       ///< Coulomb μ
   double viscosity = 0.0;      ///< η [Pa s]
   double fluid_density = 0.0;  ///< ρ_f [kg/m³]
+  double wall_friction = -1.0; ///< Coulomb μ at the floor and side walls (negative: `friction`)
 };
 
 /// Preparation by sedimentation.

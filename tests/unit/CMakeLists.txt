@@ -6,6 +6,7 @@ jamlab_add_gtest(jamlab_unit_tests
   test_add_remove.cpp
   test_restore_dt.cpp
   test_contact_law.cpp
+  test_wall_friction.cpp
 )
 # Pure core modules for non-spherical grains (no engine, no scene): own target,
 # so they build and run in a second.
