@@ -99,6 +99,7 @@ struct Figure {
   std::string name, title, xlabel, ylabel;
   std::string style;  ///< "lines", "boxes", "errorbars"
   std::vector<std::string> titles;  ///< series titles
+  std::vector<bool> reference;      ///< per series: a reference (the paper's values), drawn as black circles
   std::vector<std::vector<std::vector<double>>> data;  ///< per series: rows of x, y (, err)
   bool empty() const {
     for (const auto& d : data)
@@ -141,6 +142,10 @@ std::string gnuplot_script(const Figure& f) {
     first = false;
     const double shift = (static_cast<double>(i) - 0.5 * static_cast<double>(n - 1));
     const std::string block = "$d" + std::to_string(i);
+    if (i < f.reference.size() && f.reference[i]) {
+      plot += block + " using 1:2 with points pt 6 ps 1.8 lw 2 lc rgb 'black' title " + q(f.titles[i]);
+      continue;
+    }
     if (f.style == "boxes")
       plot += block + " using ($1+(" + num(shift * 0.8 / static_cast<double>(n)) + ")):2 with boxes";
     else if (f.style == "errorbars")
@@ -411,7 +416,52 @@ Table avalanches(const std::vector<Series>& series) {
   return t;
 }
 
-Outcome write_report(const std::vector<Series>& series_in, const fs::path& out) {
+std::vector<PaperValue> load_paper_values(const fs::path& csv) {
+  std::ifstream in(csv);
+  if (!in) throw std::runtime_error("paper values: cannot read " + csv.string());
+  // Split one CSV line; a double-quoted cell may hold commas.
+  auto cells = [](const std::string& line) {
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (char ch : line) {
+      if (ch == '"') quoted = !quoted;
+      else if (ch == ',' && !quoted) out.emplace_back();
+      else out.back() += ch;
+    }
+    return out;
+  };
+  auto number = [](const std::string& c) { return c.empty() ? NAN : std::stod(c); };
+  std::vector<PaperValue> v;
+  std::string line;
+  int no = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++no;
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;  // figure,scene,quantity,x,x_end,value,kind,note
+      continue;
+    }
+    const auto c = cells(line);
+    try {
+      if (c.size() < 7) throw std::invalid_argument("fewer than 7 columns");
+      PaperValue p;
+      p.figure = std::stoi(c[0]);
+      p.scene = c[1];
+      p.quantity = c[2];
+      p.x = number(c[3]);
+      p.x_end = number(c[4]);
+      p.value = number(c[5]);
+      p.kind = c[6];
+      v.push_back(p);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("paper values: " + csv.string() + " line " + std::to_string(no) + ": " + e.what());
+    }
+  }
+  return v;
+}
+
+Outcome write_report(const std::vector<Series>& series_in, const fs::path& out, const std::vector<PaperValue>* paper) {
   fs::create_directories(out);
   // Legend titles must tell the ledgers apart: two folders of the same name
   // (a/x.ledger, b/x.ledger) are titled with their parent folder too.
@@ -436,7 +486,7 @@ Outcome write_report(const std::vector<Series>& series_in, const fs::path& out) 
   std::vector<Item> items;
   auto make = [&](const std::string& name, const std::string& title, const std::string& xl, const std::string& yl,
                   const std::string& style, const Table& t, std::vector<std::size_t> cols, const std::string& cap) {
-    Figure f{name, title, xl, yl, style, {}, {}};
+    Figure f{name, title, xl, yl, style, {}, {}, {}};
     for (const auto& s : series) {
       f.titles.push_back(s.name);
       auto d = columns(t, s.name, cols);
@@ -465,6 +515,47 @@ Outcome write_report(const std::vector<Series>& series_in, const fs::path& out) 
          "orientations, 1 all lying flat), the form whose values match the paper's Fig. 7 (docs/analysis.md); the "
          "CSV also has eq. 3 as printed (0.5 for random orientations).");
 
+  if (paper) {
+    // The paper's stated values as one more, reference series.
+    const std::string scene = any_chi ? "ellipsoids" : "spheres";
+    double last = 0;
+    for (const auto& s : series)
+      for (std::size_t k = 0; k < s.steps.size(); ++k) last = std::max(last, static_cast<double>(s.removed(k)));
+    auto rows = [&](const std::string& quantity) {
+      std::vector<std::vector<double>> d;
+      for (const auto& p : *paper)
+        if (p.scene == scene && p.quantity == quantity && std::isfinite(p.value)) {
+          if (std::isfinite(p.x)) {
+            d.push_back({p.x, p.value, 0.0});
+          } else {  // a whole-campaign value: drawn at both ends
+            d.push_back({0.0, p.value, 0.0});
+            d.push_back({last, p.value, 0.0});
+          }
+        }
+      return d;
+    };
+    const std::pair<const char*, const char*> overlays[] = {{"phi_vs_removed", "phi"},
+                                                            {"displacement_vs_z", "D_avg_over_R"},
+                                                            {"z_vs_removed", "mean_Z"},
+                                                            {"chi_theta_vs_removed", "chi_theta"}};
+    for (auto& it : items) {
+      it.fig.reference.assign(it.fig.data.size(), false);
+      for (const auto& [fig, quantity] : overlays)
+        if (it.fig.name == fig) {
+          auto d = rows(quantity);
+          if (d.empty()) continue;
+          it.fig.titles.push_back("paper (text)");
+          it.fig.data.push_back(std::move(d));
+          it.fig.reference.push_back(true);
+        }
+    }
+    std::ostringstream pv;
+    pv << "figure,scene,quantity,x,x_end,value,kind\n";
+    for (const auto& p : *paper)
+      pv << p.figure << "," << p.scene << "," << p.quantity << "," << num(p.x) << "," << num(p.x_end) << ","
+         << num(p.value) << "," << p.kind << "\n";
+    write_text(out / "paper_values.csv", pv.str());
+  }
   for (const auto& it : items) write_text(out / (it.fig.name + ".csv"), it.table->csv());
   write_text(out / "avalanches.csv", av.csv());
 
@@ -525,6 +616,10 @@ Outcome write_report(const std::vector<Series>& series_in, const fs::path& out) 
   }
   if (none) md << "Nothing: every step has every measure and every figure was drawn.\n";
   md << "\n## Figures\n\n";
+  if (paper)
+    md << "Black circles: the values the paper states in its text ([paper_values.csv](paper_values.csv); read from "
+          "its sentences, not digitised from its figures). Its Z (≈ 4.3) is a whole-system mean whose definition it "
+          "does not give; the Z plotted here counts force-bearing contacts of non-rattlers, walls included.\n\n";
   for (const auto& it : items) {
     md << "### " << it.fig.title << "\n\n";
     const bool drawn = std::find(res.figures_drawn.begin(), res.figures_drawn.end(), it.fig.name) !=

@@ -10,6 +10,7 @@
 /// The figure data are pure functions of the loaded series (tested without
 /// gnuplot); drawing is one gnuplot run per figure.
 #include <cstdint>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -72,6 +73,23 @@ Table displacement_by_z(const std::vector<Series>& s);
 /// max_over_R, moved, vertical_extent, horizontal_extent, triggers.
 Table avalanches(const std::vector<Series>& s);
 
+/// One value the paper states in its text (examples/paper/paper-values.csv).
+struct PaperValue {
+  int figure = 0;           ///< the paper's figure number (3 to 7)
+  std::string scene;        ///< "spheres" or "ellipsoids"
+  std::string quantity;     ///< "phi", "D_avg_over_R", "mean_Z", "chi_theta", ...
+  double x = NAN;           ///< grains removed or removed-grain z (NaN: none given)
+  double x_end = NAN;       ///< end of a span (rises), NaN otherwise
+  double value = NAN;       ///< the stated number (NaN: a statement without one)
+  std::string kind;         ///< "point", "approx", "rise", "max_rise", ...
+};
+
+/// Read the paper's values: CSV with a header line, `#` comment lines, and the
+/// columns figure, scene, quantity, x, x_end, value, kind, note (a quoted
+/// note may hold commas). Throws std::runtime_error naming the line on a
+/// malformed row or a missing file.
+std::vector<PaperValue> load_paper_values(const std::filesystem::path& csv);
+
 /// What `write_report` did.
 struct Outcome {
   std::vector<std::string> figures_drawn;  ///< figure names with PNG and SVG written
@@ -83,6 +101,10 @@ struct Outcome {
 /// Write every CSV, gnuplot script, figure and report.md of `series` into
 /// folder `out` (created). gnuplot is found through `find_program("gnuplot",
 /// "JAMLAB_GNUPLOT")`; without it the figures are skipped and report.md says so.
-Outcome write_report(const std::vector<Series>& series, const std::filesystem::path& out);
+/// With `paper` values, Figs. 3/6 (φ), 5 (D_avg/R by z), Z and Fig. 7 (χ_θ)
+/// also show the paper's stated values as black circles (scene "ellipsoids"
+/// when any ledger has χ_θ, else "spheres"), and `paper_values.csv` lists them.
+Outcome write_report(const std::vector<Series>& series, const std::filesystem::path& out,
+                     const std::vector<PaperValue>* paper = nullptr);
 
 }  // namespace jamlab::experiments::report

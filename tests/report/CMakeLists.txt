@@ -11,7 +11,10 @@ jamlab_add_gtest(report_tests
   shaped_scene_test.cpp
   shaped_ledger_test.cpp
   report_test_support.cpp
+  paper_overlay_test.cpp
 )
 target_link_libraries(report_tests PRIVATE jamlab_cli_harness)
 target_include_directories(report_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/experiments)
 add_dependencies(report_tests jamlab)
+target_compile_definitions(report_tests PRIVATE
+  JAMLAB_PAPER_VALUES="${PROJECT_SOURCE_DIR}/examples/paper/paper-values.csv")
