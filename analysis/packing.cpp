@@ -550,6 +550,21 @@ double mean_displacement_over_radius(const std::vector<core::Vec3>& d, const cor
   return d.empty() ? 0.0 : (sum / n) / (rsum / n);
 }
 
+double mean_displacement_over_radius(const std::vector<core::Vec3>& d, const core::GrainState& now,
+                                     const std::vector<std::int32_t>& z, int min_contacts) {
+  if (z.size() != d.size()) throw std::invalid_argument("mean_displacement_over_radius: one contact count per grain");
+  double sum = 0, rsum = 0;
+  std::size_t counted = 0;
+  for (std::size_t j = 0; j < d.size(); ++j) {
+    rsum += now.radius[j];
+    if (z[j] < min_contacts) continue;
+    sum += core::norm(d[j]);
+    ++counted;
+  }
+  if (counted == 0) return 0.0;
+  return (sum / static_cast<double>(counted)) / (rsum / static_cast<double>(d.size()));
+}
+
 double packing_top(const core::GrainState& s) {
   double top = 0;
   for (std::size_t k = 0; k < s.size(); ++k) top = std::max(top, grain_top(s, k));

@@ -191,4 +191,11 @@ std::vector<core::Vec3> displacements(const core::GrainState& then, const core::
 /// Mean |displacement| divided by the mean radius of `now`: the paper's D_avg / R.
 double mean_displacement_over_radius(const std::vector<core::Vec3>& displacement, const core::GrainState& now);
 
+/// The same mean over the grains with at least `min_contacts` contacts in `z`
+/// (the constrained grains), still over the mean radius of all grains: D_avg
+/// without the rattlers and the grains rocking on two contacts, whose wandering
+/// grows with the relaxation's length (docs/fidelity.md). 0 when none qualifies.
+double mean_displacement_over_radius(const std::vector<core::Vec3>& displacement, const core::GrainState& now,
+                                     const std::vector<std::int32_t>& z, int min_contacts);
+
 }  // namespace jamlab::analysis

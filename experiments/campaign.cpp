@@ -302,6 +302,8 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   result.observables.narrow_phase = narrow_phase_summary(e, counted);
   result.observables.displacement = analysis::displacements(parent, now, lx, ly);
   r.displacement_avg = analysis::mean_displacement_over_radius(result.observables.displacement, now);
+  r.displacement_avg_constrained = analysis::mean_displacement_over_radius(
+      result.observables.displacement, now, after.z, c.stability.constrained_contacts);
   r.relaxation_steps = out.steps;
   r.simulated_time = out.time;
   r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);

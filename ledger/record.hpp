@@ -71,6 +71,9 @@ struct StepRecord {
   double phi_before = kNotComputed;        ///< packing fraction before the removal
   double phi_after = kNotComputed;         ///< packing fraction after relaxation
   double displacement_avg = kNotComputed;  ///< mean displacement since the parent, D_avg / R
+  /// The same mean over the constrained grains only (≥ stability.constrained_contacts
+  /// contacts after the relaxation), still over the mean radius (docs/fidelity.md)
+  double displacement_avg_constrained = kNotComputed;
   double mean_z = kNotComputed;            ///< mean contact number Z after relaxation
   double chi_theta = kNotComputed;         ///< χ_θ, eq. 3 as printed (0.5 for random orientations)
   double chi_theta_normalised = kNotComputed; ///< χ_θ normalised: 0 random, 1 all flat

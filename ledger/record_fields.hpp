@@ -26,6 +26,7 @@ void visit_record_fields(F&& f, Rec&... r) {
   f("phi_before", r.phi_before...);
   f("phi_after", r.phi_after...);
   f("displacement_avg", r.displacement_avg...);
+  f("displacement_avg_constrained", r.displacement_avg_constrained...);
   f("mean_z", r.mean_z...);
   f("chi_theta", r.chi_theta...);
   f("chi_theta_normalised", r.chi_theta_normalised...);

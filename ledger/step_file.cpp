@@ -56,7 +56,8 @@ void write_record(hid_t file, const StepRecord& rec) {
 /// Record fields added after format 1 was first written: a step file without
 /// one is older, not damaged, and the field reads as not computed.
 bool added_later(const char* name) {
-  return std::strcmp(name, "free_force_ratio") == 0 || std::strncmp(name, "window_", 7) == 0;
+  return std::strcmp(name, "free_force_ratio") == 0 || std::strncmp(name, "window_", 7) == 0 ||
+         std::strcmp(name, "displacement_avg_constrained") == 0;
 }
 
 StepRecord read_record(hid_t file) {

@@ -51,3 +51,16 @@ TEST(DisplacementSummary, ConstructedPairOfStates) {
   EXPECT_EQ(s.moved, 2);  // 0.3 R and 0.2 R exceed 0.1 R
   EXPECT_NEAR(s.mean_over_r, mean_displacement_over_radius(d, now), 1e-15);
 }
+
+TEST(DisplacementSummary, ConstrainedGrainsOnly) {
+  // Three grains of radius R: the free one (z = 2) moved 0.3 R, the
+  // constrained ones 0.05 R and 0.01 R. Over the constrained grains only the
+  // mean is 0.03 R; with the free grain it is 0.12 R.
+  const double R = 0.005;
+  const auto now = analysis::testing::state_of({{0, 0, 0}, {0.01, 0, 0}, {0.02, 0, 0}}, R);
+  const std::vector<core::Vec3> d{{0, 0, 0.3 * R}, {0.05 * R, 0, 0}, {0, 0.01 * R, 0}};
+  EXPECT_NEAR(mean_displacement_over_radius(d, now, {2, 3, 5}, 3), 0.03, 1e-14);
+  EXPECT_NEAR(mean_displacement_over_radius(d, now), 0.12, 1e-14);
+  EXPECT_EQ(mean_displacement_over_radius(d, now, {0, 1, 2}, 3), 0.0);
+  EXPECT_THROW(mean_displacement_over_radius(d, now, {3, 3}, 3), std::invalid_argument);
+}

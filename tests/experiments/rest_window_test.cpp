@@ -207,6 +207,10 @@ TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRes
     EXPECT_GE(cert.window_steps, std::llround(c.rest_window.time / e->dt())) << "removal " << k;
     EXPECT_LE(cert.window_mean_displacement, c.rest_window.mean_displacement);
     EXPECT_LE(cert.window_dphi, c.rest_window.phi);
+    // D_avg over the constrained grains is part of the mean over all grains.
+    EXPECT_LE(res.record.displacement_avg_constrained * 0.999,
+              res.record.displacement_avg * static_cast<double>(e->grains().size()));
+    EXPECT_TRUE(std::isfinite(res.record.displacement_avg_constrained));
     // Stepped one more window, the packing stays within the tolerances.
     const core::GrainState settled = e->grains();
     core::Engine more(experiments::scene_for(c, c.campaign.medium), e->checkpoint());
