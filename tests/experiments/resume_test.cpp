@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
+#include <string>
 
 #include "cli_harness.hpp"
 #include "ledger/ledger.hpp"
@@ -51,6 +52,26 @@ void expect_committed_prefix(const fs::path& dir, const std::vector<StepRow>& re
   EXPECT_EQ(prefix_difference(ref, read_table(dir)), "") << when;
 }
 
+/// Whether `r` printed `text` (spdlog's lines go to stdout, errors to stderr).
+bool printed(const ChildResult& r, const std::string& text) {
+  return r.out.find(text) != std::string::npos || r.err.find(text) != std::string::npos;
+}
+
+/// The number of preparation steps a resume of a checkpointed preparation
+/// says it starts from ("resuming the preparation of DIR at t = T s (N steps,
+/// ..."), or -1 when it printed no such line: it did not use a checkpoint.
+std::int64_t resumed_preparation_steps(const ChildResult& r, const fs::path& dir) {
+  const std::string head = "resuming the preparation of " + dir.string() + " at t = ";
+  for (const std::string* text : {&r.out, &r.err}) {
+    const auto at = text->find(head);
+    if (at == std::string::npos) continue;
+    const auto open = text->find('(', at + head.size());
+    if (open == std::string::npos) return -1;
+    return std::strtoll(text->c_str() + open + 1, nullptr, 10);
+  }
+  return -1;
+}
+
 TEST(Resume, SigkillAtRandomInstantsThenResumeMatchesTheUninterruptedRun) {
   TempDir tmp("resume-kill");
   const auto cfg = tmp / "tiny.json";
@@ -64,7 +85,10 @@ TEST(Resume, SigkillAtRandomInstantsThenResumeMatchesTheUninterruptedRun) {
   int trials = 4;
   if (const char* s = std::getenv("JAMLAB_RESUME_TRIALS")) trials = std::max(1, std::atoi(s));
   XorShift rng(0xC0FFEE'0004ull);
-  int before_step0 = 0, mid_campaign = 0;
+  // before_step0: kills that left no ledger; mid_campaign: SIGKILLs of `run`
+  // that left a ledger of k committed steps, 1 <= k < 6 (step 0 and some but
+  // not all removals), after which `resume` said it continued at step k.
+  int before_step0 = 0, mid_campaign = 0, resumed_mid_campaign = 0;
   for (int t = 0; t < trials; ++t) {
     const fs::path dir = tmp / ("trial-" + std::to_string(t) + ".ledger");
     const double campaign = std::max(0.0, ref.seconds - ref.preparation);
@@ -82,8 +106,10 @@ TEST(Resume, SigkillAtRandomInstantsThenResumeMatchesTheUninterruptedRun) {
       }
     }
     ASSERT_NO_FATAL_FAILURE(expect_committed_prefix(dir, ref.table, "after SIGKILL of run"));
+    const std::int64_t killed_at = committed_steps(dir);
+    const bool killed_mid = fs::exists(dir) && killed_at >= 1 && killed_at < 6;
     if (!fs::exists(dir)) ++before_step0;
-    else if (committed_steps(dir) < 6) ++mid_campaign;
+    else if (killed_mid) ++mid_campaign;
 
     // Continue: `resume`, or `run` again when the kill came before step 0.
     // Odd trials kill the first continuation too, at another random instant.
@@ -115,6 +141,13 @@ TEST(Resume, SigkillAtRandomInstantsThenResumeMatchesTheUninterruptedRun) {
       }
       const ChildResult r = c.wait(120);
       ASSERT_TRUE(r.exited && r.code == 0) << args[0] << ": " << r.describe();
+      // The first continuation of a mid-campaign kill resumed the ledger
+      // where the kill left it (not a fresh campaign).
+      if (killed_mid && attempt == 0) {
+        const std::string line = "resuming " + dir.string() + " at step " + std::to_string(killed_at);
+        EXPECT_TRUE(printed(r, line)) << "trial " << t << ": no \"" << line << "\"; " << r.describe();
+        if (printed(r, line)) ++resumed_mid_campaign;
+      }
       break;
     }
     // Same table as the uninterrupted run: hashes (state and step chain),
@@ -124,7 +157,14 @@ TEST(Resume, SigkillAtRandomInstantsThenResumeMatchesTheUninterruptedRun) {
     EXPECT_TRUE(v.exited && v.code == 0) << v.describe();
   }
   std::cout << trials << " trials: " << before_step0 << " killed before step 0 committed, " << mid_campaign
-            << " mid-campaign\n";
+            << " mid-campaign (" << resumed_mid_campaign << " of them resumed with no second kill)\n";
+  // The interesting branches ran: trial 0's kill (inside the reference's
+  // preparation time) left no ledger, and at least one kill aimed at the
+  // campaign landed between two of its commits. Trials 1 and 2 aim at the
+  // first two thirds of the campaign; only a child much faster than the
+  // reference run could finish before its kill.
+  EXPECT_GE(before_step0, 1) << "no kill landed before step 0 committed";
+  EXPECT_GE(mid_campaign, 1) << "no kill landed mid-campaign (0 < committed removals < 5)";
 
   // Resuming a complete ledger changes nothing and succeeds.
   const ChildResult done = run_jamlab({"resume", (tmp / "reference.ledger").string(), "-q"}, tmp.path(), 60);
@@ -166,20 +206,24 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
   }
 
   // SIGINT during the preparation: exit 1, no ledger, and a checkpoint of
-  // the preparation that `resume` continues (or, if the preparation beat the
-  // signal, a committed prefix).
-  {
-    const fs::path dir = tmp / "int.ledger";
+  // the preparation that `resume` continues. If the preparation beats the
+  // signal (a committed prefix instead), the attempt is checked as such and
+  // repeated with an earlier signal; the checkpoint branch must have run once.
+  bool checkpoint_branch = false;
+  for (int attempt = 0; attempt < 3 && !checkpoint_branch; ++attempt) {
+    const fs::path dir = tmp / ("int-" + std::to_string(attempt) + ".ledger");
     const fs::path saved = fs::path(dir.string() + ".preparing");
     Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
-    // Half-way through the preparation; 0.25 s at least lets the child
-    // install its signal handlers first.
-    c.sleep_while_running(std::max(0.25, ref.preparation / 2));
+    // Half-way through the preparation, then earlier; 0.25 s at least lets
+    // the child install its signal handlers first.
+    const double delay = std::max(0.25, ref.preparation / (2 << attempt));
+    c.sleep_while_running(delay);
     const bool had_ledger = fs::exists(dir);
     c.send(SIGINT);
     const ChildResult r = c.wait(60);
     ASSERT_TRUE(r.exited) << "SIGINT: " << r.describe();
     if (!fs::exists(dir)) {
+      checkpoint_branch = true;
       EXPECT_EQ(r.code, 1) << r.describe();
       EXPECT_NE(r.err.find("jamlab resume"), std::string::npos) << r.describe();
       EXPECT_EQ(line_count(r.err), 1u) << r.describe();
@@ -195,10 +239,12 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
       EXPECT_EQ(line_count(again.err), 1u) << again.describe();
       const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
       ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
+      // It continued the saved preparation, from a point past its start.
+      EXPECT_GT(resumed_preparation_steps(res, dir), 0) << "resume did not use the checkpoint: " << res.describe();
       EXPECT_FALSE(fs::exists(saved));
     } else {
-      std::cout << "SIGINT came after the preparation (ledger " << (had_ledger ? "already there" : "appeared")
-                << ")\n";
+      std::cout << "SIGINT after " << delay << " s came after the preparation (ledger "
+                << (had_ledger ? "already there" : "appeared") << ")\n";
       ASSERT_TRUE(r.code == 1 || (r.code == 0 && committed_steps(dir) == 6)) << r.describe();
       ASSERT_NO_FATAL_FAILURE(expect_committed_prefix(dir, ref.table, "after SIGINT"));
       const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
@@ -206,6 +252,8 @@ TEST(Resume, SigtermAndSigintStopAtACommittedStepAndResumeCompletesIdentically) 
     }
     EXPECT_EQ(table_difference(ref.table, read_table(dir)), "") << "SIGINT then resume";
   }
+  EXPECT_TRUE(checkpoint_branch) << "no SIGINT landed during the preparation (" << ref.preparation
+                                 << " s in the reference run)";
 }
 
 // A preparation checkpointed at every certificate check (checkpoint_every
@@ -242,9 +290,18 @@ TEST(Resume, SigkillDuringACheckpointedPreparationResumesFromTheCheckpoint) {
       if (fs::exists(saved)) args = {"resume", dir.string(), "-q"};
     }
     if (!fs::exists(dir)) {
-      if (fs::exists(saved)) ++from_checkpoint;
+      const bool checkpointed = fs::is_directory(saved);
       const ChildResult r = run_jamlab(args, tmp.path(), 120);
       ASSERT_TRUE(r.exited && r.code == 0) << args[0] << ": " << r.describe();
+      if (checkpointed) {
+        // The .preparing folder was there, and resume continued from it: it
+        // says so, at a step past the start of the preparation.
+        EXPECT_EQ(args[0], "resume");
+        const std::int64_t from = resumed_preparation_steps(r, dir);
+        std::cout << "trial " << t << ": resume continued the preparation from step " << from << "\n";
+        EXPECT_GT(from, 0) << "trial " << t << ": resume did not use the checkpoint: " << r.describe();
+        if (from > 0) ++from_checkpoint;
+      }
     } else {
       const ChildResult r = run_jamlab({"resume", dir.string(), "-q"}, tmp.path(), 120);
       ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
@@ -262,27 +319,41 @@ TEST(Resume, SigkillDuringACheckpointedPreparationResumesFromTheCheckpoint) {
 
 // A ledger folder created empty beforehand (run accepts one): an interrupted
 // preparation into it is continued by resume like one into a missing folder,
-// and ends with the table of an uninterrupted run.
+// and ends with the table of an uninterrupted run. If the preparation beats
+// the signal, the attempt is repeated with an earlier one: the interrupted
+// branch must have run once.
 TEST(Resume, InterruptedPreparationIntoAnEmptyFolderResumes) {
   TempDir tmp("resume-empty");
   const auto cfg = tmp / "tiny.json";
   write_text(cfg, resume_config());
   const Reference ref = run_reference(cfg, tmp / "reference.ledger", tmp.path());
-  const fs::path dir = tmp / "made.ledger";
-  fs::create_directory(dir);
-  Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
-  c.sleep_while_running(std::max(0.25, ref.preparation / 2));
-  c.send(SIGTERM);
-  const ChildResult r = c.wait(60);
-  ASSERT_TRUE(r.exited) << r.describe();
-  if (fs::is_empty(dir)) {
-    EXPECT_EQ(r.code, 1) << r.describe();
-    ASSERT_TRUE(fs::is_directory(fs::path(dir.string() + ".preparing"))) << r.describe();
+  bool interrupted = false;
+  for (int attempt = 0; attempt < 3 && !interrupted; ++attempt) {
+    const fs::path dir = tmp / ("made-" + std::to_string(attempt) + ".ledger");
+    fs::create_directory(dir);
+    Child c({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+    const double delay = std::max(0.25, ref.preparation / (2 << attempt));
+    c.sleep_while_running(delay);
+    c.send(SIGTERM);
+    const ChildResult r = c.wait(60);
+    ASSERT_TRUE(r.exited) << r.describe();
+    if (fs::is_empty(dir)) {
+      interrupted = true;
+      EXPECT_EQ(r.code, 1) << r.describe();
+      ASSERT_TRUE(fs::is_directory(fs::path(dir.string() + ".preparing"))) << r.describe();
+    } else {
+      std::cout << "SIGTERM after " << delay << " s came after the preparation\n";
+    }
+    const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
+    ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
+    if (interrupted) {
+      EXPECT_GT(resumed_preparation_steps(res, dir), 0) << "resume did not use the checkpoint: " << res.describe();
+    }
+    EXPECT_EQ(table_difference(ref.table, read_table(dir)), "");
+    EXPECT_FALSE(fs::exists(fs::path(dir.string() + ".preparing")));
   }
-  const ChildResult res = run_jamlab({"resume", dir.string(), "-q"}, tmp.path());
-  ASSERT_TRUE(res.exited && res.code == 0) << res.describe();
-  EXPECT_EQ(table_difference(ref.table, read_table(dir)), "");
-  EXPECT_FALSE(fs::exists(fs::path(dir.string() + ".preparing")));
+  EXPECT_TRUE(interrupted) << "no SIGTERM landed during the preparation (" << ref.preparation
+                           << " s in the reference run)";
 }
 
 }  // namespace
