@@ -119,6 +119,20 @@ class Ledger {
   /// returns one Problem per finding (empty: clean).
   std::vector<Problem> verify() const;
 
+  /// The cheap check a writer runs on open, for step k alone: the file is
+  /// there and carries its seal and its committed size (no body hash; verify()
+  /// does the full check). "" when it holds, else one line naming the file and
+  /// field. Never throws for damage.
+  std::string step_file_problem(std::int64_t k) const;
+
+  /// Rewrite index.h5 from the step files alone: every step's record is
+  /// re-read from its file (nothing is taken from the old index) and the
+  /// index is written atomically, as open() in Write mode does when the index
+  /// is behind or unreadable. What `jamlab verify --repair` runs. Needs Write
+  /// mode (the lock); throws Error(Damaged) when a step file cannot be read.
+  /// Returns the number of steps indexed.
+  std::int64_t rebuild_index();
+
   /// This ledger, then its parent, grandparent, ... back to the root.
   std::vector<LineageEntry> lineage() const;
 

@@ -142,16 +142,22 @@ Ledger Ledger::open(const std::filesystem::path& dir_in, Mode mode) {
   if (!index_ahead.empty()) throw Error(ErrorKind::Damaged, "ledger " + dir.string() + " is damaged: " + index_ahead);
   // The newest indexed step must match its file (an index from another
   // ledger folder copied in, or a step file replaced, would not).
+  // When that step file is itself unreadable, the newest readable one below
+  // it decides (a reader then still has the damaged step's numbers from the
+  // index; a writer refuses the damaged file below, and verify() reports it).
   if (!rows.empty()) {
-    const std::int64_t last = static_cast<std::int64_t>(rows.size()) - 1;
-    try {
-      detail::StepIdentity sid;
-      const auto rec = detail::read_step_record(im.step_path(last), Impl::step_display(last), sid);
-      if (!(rec.step_hash == rows.back().step_hash)) {
-        rows.clear();
-        index_current = false;
+    bool matched = false;
+    for (std::int64_t k = static_cast<std::int64_t>(rows.size()) - 1; k >= 0; --k) {
+      try {
+        detail::StepIdentity sid;
+        const auto rec = detail::read_step_record(im.step_path(k), Impl::step_display(k), sid);
+        matched = rec.step_hash == rows[static_cast<std::size_t>(k)].step_hash;
+        break;
+      } catch (const Error&) {
+        continue;  // unreadable: try the step below
       }
-    } catch (const Error&) {
+    }
+    if (!matched) {
       rows.clear();
       index_current = false;
     }
@@ -197,6 +203,33 @@ Ledger Ledger::open(const std::filesystem::path& dir_in, Mode mode) {
     if (mode == Mode::Write) im.write_index();
   }
   return Ledger(std::move(impl));
+}
+
+std::string Ledger::step_file_problem(std::int64_t k) const {
+  if (!impl_) throw Error(ErrorKind::Usage, "step_file_problem on a closed ledger");
+  impl_->check_step(k);
+  const auto chk = seal::check(impl_->step_path(k), "step", false);
+  return chk.ok ? std::string() : Impl::step_display(k) + ", field " + chk.field + ": " + chk.message;
+}
+
+std::int64_t Ledger::rebuild_index() {
+  if (!impl_) throw Error(ErrorKind::Usage, "rebuild_index on a closed ledger");
+  auto& im = *impl_;
+  if (im.mode != Mode::Write)
+    throw Error(ErrorKind::Usage, "rebuild_index needs the ledger " + im.dir.string() + " open for writing");
+  std::vector<StepRecord> rows;
+  const auto n = static_cast<std::int64_t>(im.summaries.size());
+  for (std::int64_t k = 0; k < n; ++k) {
+    detail::StepIdentity sid;
+    const auto rec = detail::read_step_record(im.step_path(k), Impl::step_display(k), sid);
+    if (sid.step != k || rec.step != k)
+      throw Error(ErrorKind::Damaged, "ledger " + im.dir.string() + " is damaged: " + Impl::step_display(k) +
+                                          " holds step " + std::to_string(rec.step));
+    rows.push_back(detail::summary_of(rec));
+  }
+  im.summaries = std::move(rows);
+  im.write_index();
+  return n;
 }
 
 }  // namespace jamlab::ledger
