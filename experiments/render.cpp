@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -30,6 +31,55 @@ std::string rgb(const Rgb& c) {
 }
 Rgb mix(const Rgb& a, const Rgb& b, double t) {
   return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
+}
+}  // namespace
+
+std::string legend_font() {
+  if (const char* f = std::getenv("JAMLAB_POV_FONT"); f && *f) return f;
+  for (const char* f : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+                        "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+                        "/usr/share/fonts/truetype/freefont/FreeSans.ttf", "/usr/share/povray-3.7/include/cyrvetic.ttf"}) {
+    std::error_code ec;
+    if (fs::is_regular_file(f, ec)) return f;
+  }
+  return {};
+}
+
+std::vector<std::string> legend_title(ColourBy colour) {
+  switch (colour) {
+    case ColourBy::ContactNumber: return {"contact", "number z"};
+    case ColourBy::Displacement: return {"displacement", "since parent"};
+    case ColourBy::Height: return {"height of", "the centre"};
+  }
+  return {};
+}
+
+std::vector<LegendEntry> legend_entries(ColourBy colour, double lo, double hi) {
+  std::vector<LegendEntry> out;
+  if (colour == ColourBy::ContactNumber) {
+    out.push_back({contact_colour(8), "z >= 8"});
+    for (int z = 7; z >= 2; --z) out.push_back({contact_colour(z), "z = " + std::to_string(z)});
+    out.push_back({contact_colour(0), "z = 0, 1"});
+    return out;
+  }
+  for (int i = 4; i >= 0; --i) {
+    const double t = i / 4.0;
+    char b[48];
+    std::snprintf(b, sizeof b, "%.3g m", lo + t * (hi - lo));
+    out.push_back({ramp(t), b});
+  }
+  return out;
+}
+
+namespace {
+/// POV-Ray string literal: backslashes and quotes escaped.
+std::string pov_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
 }
 }  // namespace
 
@@ -138,9 +188,11 @@ std::string pov_scene(const SceneInput& in, const RenderOptions& o) {
   const double aspect = static_cast<double>(o.width) / static_cast<double>(o.height);
   const double need_w = 2 * half_w * 1.08;
   const double need_h = (top * std::cos(tilt) + 2 * half_d * std::sin(tilt)) * 1.08;
-  const double vis_w = std::max(need_w, need_h * aspect);
+  // The legend takes a strip right of the container, at least half its width.
+  const double vis_w = std::max(o.legend ? 1.5 * need_w : need_w, need_h * aspect);
   const double vis_h = vis_w / aspect;
-  const core::Vec3 centre{0, 0, 0.5 * top};
+  // With a legend the container is drawn at the left, the strip beside it.
+  const core::Vec3 centre{o.legend ? 0.5 * (vis_w - need_w) : 0.0, 0, 0.5 * top};
   const core::Vec3 dir{0, std::cos(tilt), -std::sin(tilt)};
   const core::Vec3 up{0, std::sin(tilt), std::cos(tilt)};
   const double dist = 10 * (top + 2 * half_d);
@@ -208,6 +260,59 @@ std::string pov_scene(const SceneInput& in, const RenderOptions& o) {
                     p.z);
       s << b << tex << " }\n";
     }
+  }
+  if (o.legend) {
+    // In the plane through the view's centre, moved towards the camera past
+    // every grain (the view is orthographic: sizes do not change), flat
+    // shaded so the swatches show the grains' colours unlit.
+    const core::Vec3 right{1, 0, 0};
+    const double x0 = -0.5 * vis_w + need_w, strip = vis_w - need_w;
+    const std::vector<std::string> title = legend_title(o.colour);
+    const std::vector<LegendEntry> entries = legend_entries(o.colour, lo, hi);
+    const double rows = static_cast<double>(title.size() + entries.size()) + 1.5;
+    const double line = std::min(0.9 * vis_h / rows, strip / 6.5);
+    const double glyph = 0.62 * line;  // text height (a TrueType em is about 0.7 cap heights)
+    const core::Vec3 near{centre.x - 0.5 * dist * dir.x, centre.y - 0.5 * dist * dir.y, centre.z - 0.5 * dist * dir.z};
+    auto at = [&](double x, double y) {  // view coordinates from the view's centre
+      return core::Vec3{near.x + x * right.x + y * up.x, near.y + x * right.y + y * up.y,
+                        near.z + x * right.z + y * up.z};
+    };
+    // Text and boxes are built in the xy plane (text faces -z) and turned
+    // into the view plane: x stays x, y goes to `up`, -z to -dir.
+    char m[256];
+    std::snprintf(m, sizeof m, "matrix <1, 0, 0, %.12g, %.12g, %.12g, %.12g, %.12g, %.12g, 0, 0, 0>", up.x, up.y, up.z,
+                  dir.x, dir.y, dir.z);
+    const std::string to_view = m;
+    const std::string font = o.font.empty() ? legend_font() : o.font;
+    s << "// legend: " << (o.colour == ColourBy::ContactNumber ? "contact number z" : o.colour == ColourBy::Displacement
+                                                                                         ? "displacement since the parent step [m]"
+                                                                                         : "height of the grain centre [m]")
+      << (font.empty() ? " (no TrueType font found: labels as comments only)" : "") << "\n";
+    s << "#declare LegendFinish = finish { ambient 1 diffuse 0 }\n";
+    s << "union {\n";
+    double y = 0.5 * vis_h - 0.75 * line;
+    const double tx = x0 + 0.12 * strip;
+    auto text = [&](const std::string& what, double x, double yy) {
+      s << "  // legend text: " << what << "\n";
+      if (font.empty()) return;
+      const core::Vec3 p = at(x, yy);
+      s << "  text { ttf " << pov_string(font) << " " << pov_string(what) << " 0.001, 0 scale " << glyph << " "
+        << to_view << " translate " << v3(p) << " pigment { color rgb <0, 0, 0> } finish { LegendFinish } }\n";
+    };
+    for (const auto& t : title) {
+      text(t, tx, y - glyph);
+      y -= line;
+    }
+    y -= 0.5 * line;
+    for (const auto& e : entries) {
+      const core::Vec3 p = at(tx, y - 0.8 * line);
+      s << "  box { <0, 0, 0>, <" << 0.8 * line << ", " << 0.8 * line << ", 0.0001> " << to_view << " translate "
+        << v3(p) << " pigment { color " << rgb(e.colour) << " } finish { LegendFinish } }  // legend swatch: "
+        << e.label << "\n";
+      text(e.label, tx + 1.1 * line, y - 0.8 * line + 0.1 * line);
+      y -= line;
+    }
+    s << "  no_shadow\n}\n";
   }
   return s.str();
 }

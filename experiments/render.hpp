@@ -66,7 +66,30 @@ struct RenderOptions {
   bool cutaway = false;                       ///< drop grains with centre y < 0 (the front half)
   int width = 800;                            ///< image width [px]
   int height = 800;                           ///< image height [px]
+  /// Draw the legend (what the colours mean) in a strip right of the packing.
+  bool legend = true;
+  /// TrueType font of the legend's text; "": legend_font() finds one.
+  std::string font;
 };
+
+/// The legend's font: $JAMLAB_POV_FONT when set, else the first present of
+/// DejaVu Sans, Liberation Sans, FreeSans and POV-Ray's own cyrvetic.ttf; ""
+/// when none is (the legend's labels are then comments in the scene and only
+/// its colour swatches are drawn).
+std::string legend_font();
+
+/// One entry of the legend: a colour and what it stands for.
+struct LegendEntry {
+  Rgb colour;         ///< the swatch's colour
+  std::string label;  ///< e.g. "z = 3", "z >= 8" or "1.25e-03 m"
+};
+/// The legend of a colouring (title lines, then entries top to bottom): for
+/// z the palette of contact_colour, one entry per colour; for displacement
+/// and height the ramp's five stops, labelled with the values [m] they stand
+/// for over [lo, hi] (highest first).
+std::vector<LegendEntry> legend_entries(ColourBy colour, double lo, double hi);
+/// The legend's title, one or two short lines.
+std::vector<std::string> legend_title(ColourBy colour);
 
 /// The scene's inputs, gathered from a ledger step.
 struct SceneInput {
@@ -87,7 +110,9 @@ SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Config& 
 
 /// The POV-Ray scene text: a fixed orthographic camera on the −y side
 /// framing the container (its width, and the height from the floor up to
-/// frame_top), two lights, the floor, one primitive per grain.
+/// frame_top), two lights, the floor, one primitive per grain, and (with
+/// o.legend) the legend in a strip to the right: a union of flat-shaded
+/// swatches and text between the camera and the grains.
 std::string pov_scene(const SceneInput& in, const RenderOptions& o);
 
 /// Run povray on `scene_text` to write `png` (width × height, no

@@ -120,5 +120,104 @@ TEST(Scene, RampAndPaletteEnds) {
   EXPECT_EQ(render::contact_colour(12), render::contact_colour(8)) << "8 and more: red";
 }
 
+/// The legend's swatch lines of a scene: colour and label, top to bottom.
+std::vector<std::pair<render::Rgb, std::string>> swatches(const std::string& scene) {
+  std::vector<std::pair<render::Rgb, std::string>> out;
+  std::istringstream ss(scene);
+  std::string line;
+  while (std::getline(ss, line)) {
+    const auto at = line.find("// legend swatch: ");
+    if (at == std::string::npos) continue;
+    render::Rgb c;
+    const auto col = line.find("color rgb <");
+    if (col == std::string::npos ||
+        std::sscanf(line.c_str() + col, "color rgb <%lf, %lf, %lf>", &c.r, &c.g, &c.b) != 3)
+      continue;
+    out.emplace_back(c, line.substr(at + 18));
+  }
+  return out;
+}
+
+/// True when the scene holds a POV-Ray text object whose string is `label`.
+bool has_text(const std::string& scene, const std::string& label) {
+  return scene.find(" \"" + label + "\" 0.001, 0 scale") != std::string::npos;
+}
+
+bool near(const render::Rgb& a, const render::Rgb& b) {
+  return std::abs(a.r - b.r) < 1e-4 && std::abs(a.g - b.g) < 1e-4 && std::abs(a.b - b.b) < 1e-4;
+}
+
+TEST(Scene, LegendSaysWhatTheColoursMean) {
+  // The documented palette (docs/cli.md), written out here, not taken from
+  // contact_colour: 0-1 grey, 2 purple, 3 blue, 4 cyan, 5 green, 6 yellow,
+  // 7 orange, 8 and more red — one swatch and label each, warmest first.
+  const std::vector<std::pair<render::Rgb, std::string>> palette = {
+      {{0.85, 0.10, 0.10}, "z >= 8"}, {{1.00, 0.55, 0.10}, "z = 7"}, {{0.95, 0.85, 0.10}, "z = 6"},
+      {{0.20, 0.75, 0.25}, "z = 5"},  {{0.10, 0.75, 0.85}, "z = 4"}, {{0.15, 0.35, 0.90}, "z = 3"},
+      {{0.50, 0.20, 0.70}, "z = 2"},  {{0.60, 0.60, 0.60}, "z = 0, 1"}};
+  render::SceneInput in = two_grains();
+  render::RenderOptions o;
+  o.font = "/nonexistent/for-the-test.ttf";  // the text objects are written whatever fonts this machine has
+  const std::string zs = render::pov_scene(in, o);
+  const auto got = swatches(zs);
+  ASSERT_EQ(got.size(), palette.size()) << zs;
+  for (std::size_t i = 0; i < palette.size(); ++i) {
+    EXPECT_TRUE(near(got[i].first, palette[i].first)) << palette[i].second;
+    EXPECT_EQ(got[i].second, palette[i].second);
+    EXPECT_TRUE(has_text(zs, palette[i].second)) << palette[i].second;
+  }
+  EXPECT_TRUE(has_text(zs, "contact") && has_text(zs, "number z")) << "the legend's title";
+
+  // Height: the ramp's five stops labelled with the heights they stand for,
+  // from the lowest drawn centre (0.006 m, dark blue) to the highest (0.007 m, red).
+  o.colour = render::ColourBy::Height;
+  in.value = {in.grains.position[0].z, in.grains.position[1].z};
+  const std::string hs = render::pov_scene(in, o);
+  const auto h = swatches(hs);
+  ASSERT_EQ(h.size(), 5u) << hs;
+  const std::vector<std::string> heights = {"0.007 m", "0.00675 m", "0.0065 m", "0.00625 m", "0.006 m"};
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(h[i].second, heights[i]);
+    EXPECT_TRUE(has_text(hs, heights[i])) << heights[i];
+  }
+  EXPECT_TRUE(near(h.front().first, {0.85, 0.10, 0.10})) << "highest: red";
+  EXPECT_TRUE(near(h[2].first, {0.20, 0.80, 0.30})) << "middle: green";
+  EXPECT_TRUE(near(h.back().first, {0.10, 0.10, 0.50})) << "lowest: dark blue";
+  EXPECT_TRUE(has_text(hs, "height of")) << hs;
+
+  // Displacement: from 0 (dark blue) to the largest displacement (red).
+  o.colour = render::ColourBy::Displacement;
+  in.value = {0.0, 2e-4};
+  const std::string ds = render::pov_scene(in, o);
+  const auto d = swatches(ds);
+  ASSERT_EQ(d.size(), 5u) << ds;
+  EXPECT_EQ(d.front().second, "0.0002 m");
+  EXPECT_EQ(d[1].second, "0.00015 m");
+  EXPECT_EQ(d.back().second, "0 m");
+  EXPECT_TRUE(has_text(ds, "displacement")) << ds;
+
+  // Off on request: no swatch, no text.
+  o.legend = false;
+  const std::string none = render::pov_scene(in, o);
+  EXPECT_TRUE(swatches(none).empty());
+  EXPECT_EQ(none.find("text {"), std::string::npos);
+}
+
+TEST(Scene, LegendRendersWithASystemFont) {
+  // With a font present povray draws the legend's text: the strip right of
+  // the container is no longer blank.
+  const auto povray = find_program("povray", "JAMLAB_POVRAY");
+  if (!povray) GTEST_SKIP() << "povray not installed";
+  if (render::legend_font().empty()) GTEST_SKIP() << "no TrueType font found for the legend";
+  TempDir tmp("legend");
+  render::RenderOptions o;
+  o.width = 120;
+  o.height = 80;
+  render::render_png(*povray, render::pov_scene(two_grains(), o), tmp / "l.png", o, 1);
+  const auto size = png_size(tmp / "l.png");
+  ASSERT_TRUE(size);
+  EXPECT_EQ(size->first, 120u);
+}
+
 }  // namespace
 }  // namespace jamlab::experiments::test
