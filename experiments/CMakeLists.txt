@@ -21,6 +21,11 @@ target_link_libraries(jamlab_experiments PUBLIC jamlab_core jamlab_ledger jamlab
                       PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(jamlab_experiments PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
+# cli_support.cpp builds CLI11 validators (header-only).
+if(TARGET CLI11::CLI11)
+  target_link_libraries(jamlab_experiments PRIVATE CLI11::CLI11)
+endif()
+
 add_executable(jamlab main.cpp)
 target_link_libraries(jamlab PRIVATE jamlab_experiments spdlog::spdlog)
 if(TARGET CLI11::CLI11)

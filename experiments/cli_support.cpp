@@ -2,11 +2,72 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <unistd.h>
 
 namespace jamlab::experiments::cli {
+
+namespace {
+std::string shown(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+}  // namespace
+
+CLI::Validator real_in(double lo, double hi, bool lo_open) {
+  const std::string range = (lo_open ? "(" : "[") + shown(lo) + ", " + shown(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, lo_open, range](std::string& s) -> std::string {
+        // strtod, not CLI11's conversion: it reads "nan", "inf" and "1e999"
+        // (as HUGE_VAL with ERANGE), which are all refused here.
+        const char* b = s.c_str();
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(b, &end);
+        if (s.empty() || end != b + s.size()) return "\"" + s + "\" is not a number";
+        if (!std::isfinite(v) || (errno == ERANGE && std::fabs(v) > 1))
+          return "\"" + s + "\" is not a finite number";
+        if (v < lo || v > hi || (lo_open && v == lo)) return s + " is outside " + range;
+        return {};
+      },
+      "REAL in " + range);
+}
+
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) -> std::string {
+        const char* b = s.c_str();
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(b, &end, 10);
+        if (s.empty() || end != b + s.size()) return "\"" + s + "\" is not an integer";
+        if (errno == ERANGE || v < lo || v > hi) return s + " is outside " + range;
+        return {};
+      },
+      "INT in " + range);
+}
+
+CLI::Validator unsigned_integer() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const char* b = s.c_str();
+        char* end = nullptr;
+        errno = 0;
+        const unsigned long long v = std::strtoull(b, &end, 10);
+        (void)v;
+        if (s.empty() || s[0] < '0' || s[0] > '9' || end != b + s.size())
+          return "\"" + s + "\" is not an unsigned integer";
+        if (errno == ERANGE) return s + " is outside [0, 18446744073709551615]";
+        return {};
+      },
+      "UINT64");
+}
 
 std::atomic<bool>& stop_flag() {
   static std::atomic<bool> flag{false};

@@ -4,7 +4,10 @@
 /// stop flag raised by SIGINT/SIGTERM, and the progress reporter.
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "experiments/campaign.hpp"
 
@@ -14,8 +17,27 @@ namespace jamlab::experiments::cli {
 enum Exit : int {
   kOk = 0,        ///< success
   kRunFailed = 1, ///< the run failed: blow-up, not settled, verify found problems, replay mismatch
-  kBadInput = 2,  ///< bad input: config, arguments, missing or foreign files, locked ledger
+  kBadInput = 2,  ///< bad input: config, arguments, missing, foreign or damaged files, locked ledger
 };
+
+/// Upper bounds of the command line's integer options (docs/cli.md): far
+/// above any use, low enough that a typo is refused before it allocates.
+inline constexpr std::int64_t kMaxThreads = 4096;         ///< --threads
+inline constexpr std::int64_t kMaxFrames = 1000000;       ///< replay --frames
+inline constexpr std::int64_t kMaxSedimentGrains = 10000000;  ///< sediment --grains
+inline constexpr double kMaxSettleTime = 1e6;             ///< sediment --max-time [s]
+
+/// Validator of a real-valued option: the whole text is a finite number
+/// (no nan, inf or 1e999) in [lo, hi]; `lo_open` excludes lo itself
+/// (e.g. a radius > 0). CLI11's own Range lets NaN through (every
+/// comparison with NaN is false), hence this one.
+CLI::Validator real_in(double lo, double hi, bool lo_open = false);
+/// Validator of an integer option: the whole text is an integer in [lo, hi]
+/// (CLI11's own conversion wraps values beyond 64 bits).
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
+/// Validator of a 64-bit unsigned option (a seed): digits only, at most
+/// 2^64 - 1 (CLI11's own conversion takes "-1" as 2^64 - 1).
+CLI::Validator unsigned_integer();
 
 /// Raised by SIGINT / SIGTERM; protocols check it between chunks of steps.
 std::atomic<bool>& stop_flag();

@@ -10,7 +10,10 @@
 #include <filesystem>
 #include <ctime>
 #include <iostream>
+#include <limits>
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <unistd.h>
 
 #include "analysis/packing.hpp"
@@ -44,6 +47,23 @@ struct Failure {
   int code;
   std::string message;
 };
+
+/// Open a ledger for reading, refusing one whose ledger.h5 (config and
+/// provenance) cannot be read: Read mode opens such a ledger so that `verify`
+/// can report it, but no other verb can work without its config.
+ledger::Ledger open_intact(const std::string& dir) {
+  ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
+  if (led.config().empty()) {
+    std::string why = "ledger.h5 is unreadable";
+    for (const auto& n : led.notes())
+      if (n.find("ledger.h5") != std::string::npos) {
+        why = n;
+        break;
+      }
+    throw ledger::Error(ledger::ErrorKind::Damaged, "ledger " + dir + " is damaged: " + why);
+  }
+  return led;
+}
 
 Config config_of(const ledger::Ledger& led, int threads) {
   Config c = parse_stored_config(led.config());
@@ -125,7 +145,9 @@ ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::Pre
 int verb_run(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
   Config c = load_config(config_path);
   if (threads > 0) c.threads = threads;
-  if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw Failure{kBadInput, "--ledger " + dir + " is a file, not a ledger folder (a ledger is a folder jamlab creates)"};
+  if (fs::exists(dir) && !fs::is_empty(dir))
     throw Failure{kBadInput, "ledger " + dir + " already exists; use `jamlab resume " + dir + "` to continue it"};
   // Refuse before the preparation, not after it: the folder must be creatable.
   const fs::path parent_dir = fs::absolute(fs::path(dir)).parent_path();
@@ -196,7 +218,7 @@ int verb_resume(const std::string& dir, int threads, bool quiet) {
 
 int verb_branch(const std::string& dir, std::int64_t k, const std::string& out, std::optional<std::uint64_t> seed,
                 const std::vector<std::string>& sets, int threads, bool no_run, bool quiet) {
-  const ledger::Ledger parent = ledger::Ledger::open(dir, ledger::Mode::Read);
+  const ledger::Ledger parent = open_intact(dir);
   if (k < 0 || k >= parent.steps())
     throw Failure{kBadInput, "step " + std::to_string(k) + " is not in " + dir + " (steps 0.." +
                                  std::to_string(parent.steps() - 1) + ")"};
@@ -214,6 +236,8 @@ int verb_branch(const std::string& dir, std::int64_t k, const std::string& out, 
   c.campaign.rng_step_offset = pc.campaign.rng_step_offset + k;
   if (!removals_set) c.campaign.removals = std::max<std::int64_t>(0, pc.campaign.removals - k);
   if (threads > 0) c.threads = threads;
+  if (fs::exists(out) && !fs::is_directory(out))
+    throw Failure{kBadInput, "branch target " + out + " is a file, not a ledger folder"};
   if (fs::exists(out)) throw Failure{kBadInput, "branch target " + out + " already exists"};
   const ledger::RngKey key{c.seed, static_cast<std::uint64_t>(core::RngPurpose::Removal)};
   ledger::Ledger led = ledger::branch(dir, k, out, ledger_config_json(c), ledger::Provenance::current(c.threads), &key);
@@ -277,10 +301,39 @@ std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s, std::int
   }
 }
 
-int verb_verify(const std::string& dir, const std::string& replay, bool force, bool quiet) {
+int verb_verify(const std::string& dir, const std::string& replay, bool force, bool repair, bool quiet) {
+  if (repair) {
+    // index.h5 is derived: rebuild it from the step files under the writer
+    // lock, as `resume` would. Opening for writing refuses damaged step files
+    // or ledger.h5 (they are not derived and cannot be rebuilt): then say so
+    // and let the verification below list the damage.
+    std::optional<ledger::Ledger> w;
+    try {
+      w.emplace(ledger::Ledger::open(dir, ledger::Mode::Write));
+    } catch (const ledger::Error& e) {
+      if (e.kind() != ledger::ErrorKind::Damaged) throw;
+      std::printf("cannot repair %s: %s\n", dir.c_str(), e.what());
+    }
+    if (w) {
+      const std::int64_t n = w->rebuild_index();
+      w->close();
+      if (!quiet) std::printf("%s: index.h5 rebuilt from the %lld step files\n", dir.c_str(), static_cast<long long>(n));
+    }
+  }
   const ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
   const auto problems = led.verify();
-  for (const auto& p : problems) std::printf("%s\n", p.str().c_str());
+  bool index_problem = false;
+  for (const auto& p : problems) {
+    std::printf("%s\n", p.str().c_str());
+    index_problem = index_problem || p.file == "index.h5";
+  }
+  if (index_problem)
+    std::printf("index.h5 is derived data (a table of the step files' records, with links to them): `jamlab verify %s "
+                "--repair` rebuilds it from the step files%s\n",
+                dir.c_str(),
+                std::all_of(problems.begin(), problems.end(), [](const auto& p) { return p.file == "index.h5"; })
+                    ? "; the step files, ledger.h5 and the hash chain verified"
+                    : "");
   int rc = problems.empty() ? kOk : kRunFailed;
   if (!quiet && problems.empty())
     std::printf("%s: %lld steps, hash chain and states verified\n", dir.c_str(), static_cast<long long>(led.steps()));
@@ -295,7 +348,7 @@ int verb_verify(const std::string& dir, const std::string& replay, bool force, b
 }
 
 int verb_inspect(const std::string& dir, bool as_json) {
-  const ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
+  const ledger::Ledger led = open_intact(dir);
   const Config c = parse_stored_config(led.config());
   const auto chain = led.lineage();
   if (as_json) {
@@ -348,7 +401,7 @@ int verb_inspect(const std::string& dir, bool as_json) {
 
 /// Open a ledger for reading and check that step k is in it (exit 2 otherwise).
 ledger::Ledger open_at_step(const std::string& dir, std::int64_t k) {
-  ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
+  ledger::Ledger led = open_intact(dir);
   if (k < 0 || k >= led.steps())
     throw Failure{kBadInput, "--step " + std::to_string(k) + ": " + dir + " holds steps 0.." +
                                  std::to_string(led.steps() - 1)};
@@ -363,7 +416,7 @@ void check_out_folder(const std::string& out) {
 }
 
 int verb_analyse(const std::string& dir, const std::string& range, bool full, bool quiet) {
-  const ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Read);
+  const ledger::Ledger led = open_intact(dir);
   const Config c = config_of(led, 0);
   const auto [a, b] = parse_range(range.empty() ? "all" : range, led.steps(), "--steps", 0);
   if (a < 0 || b >= led.steps() || a > b)
@@ -532,14 +585,14 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool quiet = false;
   app.add_option("--threads", threads, "OpenMP threads (0: default); never changes a result bit")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::integer_in(0, cli::kMaxThreads));
   app.add_flag("--quiet,-q", quiet, "no progress output");
 
   std::string config_path, ledger_dir, out_dir, replay_range, frames_out = "frames.h5";
   std::int64_t step = -1, frames = 0;
   std::uint64_t seed = 0;
   std::vector<std::string> sets;
-  bool as_json = false, defaults = false, force = false, no_run = false;
+  bool as_json = false, defaults = false, force = false, no_run = false, repair = false;
 
   auto* run = app.add_subcommand("run", "prepare a packing (or start from a stored one) and run the removal campaign");
   run->add_option("config", config_path, "JSON config (see `jamlab config --defaults`)")->required();
@@ -550,16 +603,20 @@ int main(int argc, char** argv) {
 
   auto* branch = app.add_subcommand("branch", "start a new campaign from step K of a ledger");
   branch->add_option("ledger", ledger_dir, "parent ledger folder")->required();
-  branch->add_option("--step", step, "parent step to start from")->required();
+  // Any 64-bit integer here; whether the ledger holds that step is checked against it.
+  const CLI::Validator any_step = cli::integer_in(std::numeric_limits<std::int64_t>::min(),
+                                                  std::numeric_limits<std::int64_t>::max());
+  branch->add_option("--step", step, "parent step to start from")->required()->check(any_step);
   branch->add_option("--out", out_dir, "new ledger folder")->required();
-  auto* seed_opt = branch->add_option("--seed", seed, "new campaign seed");
+  auto* seed_opt = branch->add_option("--seed", seed, "new campaign seed")->check(cli::unsigned_integer());
   branch->add_option("--set", sets, "config override key=value (JSON value), e.g. campaign.friction=0.5");
   branch->add_flag("--no-run", no_run, "only create the branch");
 
   auto* replay = app.add_subcommand("replay", "re-execute step K from its parent state and compare hashes");
   replay->add_option("ledger", ledger_dir, "ledger folder")->required();
-  replay->add_option("--step", step, "step to replay (>= 1)")->required();
-  replay->add_option("--frames", frames, "record this many frames of the relaxation")->check(CLI::NonNegativeNumber);
+  replay->add_option("--step", step, "step to replay (>= 1)")->required()->check(any_step);
+  replay->add_option("--frames", frames, "record this many frames of the relaxation")
+      ->check(cli::integer_in(0, cli::kMaxFrames));
   replay->add_option("--out", frames_out, "frames file (HDF5)")->capture_default_str();
   replay->add_flag("--force", force, "replay even if the step was recorded by another build");
 
@@ -567,6 +624,8 @@ int main(int argc, char** argv) {
   verify->add_option("ledger", ledger_dir, "ledger folder")->required();
   verify->add_option("--replay", replay_range, "replay all, K or K-L");
   verify->add_flag("--force", force, "replay even across builds");
+  verify->add_flag("--repair", repair,
+                   "first rebuild the derived index.h5 from the step files (takes the writer lock, as resume does)");
 
   auto* inspect = app.add_subcommand("inspect", "lineage, config summary and the per-step table");
   inspect->add_option("ledger", ledger_dir, "ledger folder")->required();
@@ -591,16 +650,16 @@ int main(int argc, char** argv) {
 
   auto* render = app.add_subcommand("render", "render step K with POV-Ray into a PNG (the paper's Fig. 1)");
   render->add_option("ledger", ledger_dir, "ledger folder")->required();
-  render->add_option("--step", step, "step to render")->required();
+  render->add_option("--step", step, "step to render")->required()->check(any_step);
   render->add_option("--out", out_dir, "PNG file (the scene is kept beside it as .pov)")->required();
   render->add_option("--color", colour, "colour by z (contact number), displacement or height")->capture_default_str();
   render->add_flag("--cutaway", cutaway, "remove the front half (grains with y < 0) to show the interior");
-  render->add_option("--width", width, "image width [px]")->capture_default_str()->check(CLI::Range(16, 16384));
-  render->add_option("--height", height, "image height [px]")->capture_default_str()->check(CLI::Range(16, 16384));
+  render->add_option("--width", width, "image width [px]")->capture_default_str()->check(cli::integer_in(16, 16384));
+  render->add_option("--height", height, "image height [px]")->capture_default_str()->check(cli::integer_in(16, 16384));
 
   auto* exp = app.add_subcommand("export", "write step K as XDMF, a LAMMPS dump (OVITO) or a POV-Ray scene");
   exp->add_option("ledger", ledger_dir, "ledger folder")->required();
-  exp->add_option("--step", step, "step to export")->required();
+  exp->add_option("--step", step, "step to export")->required()->check(any_step);
   exp->add_option("--format", format, "xdmf, lammps-dump or pov")->required();
   exp->add_option("--out", out_dir, "output file")->required();
   exp->add_option("--color", colour, "pov: colour by z, displacement or height")->capture_default_str();
@@ -610,16 +669,25 @@ int main(int argc, char** argv) {
   core::Scene base;
   base.law.friction = 0.5;
   auto* sed = app.add_subcommand("sediment", "sediment spheres into a cylinder and print the bulk packing fraction");
-  sed->add_option("--grains", spec.grains, "number of spheres")->capture_default_str()->check(CLI::PositiveNumber);
-  sed->add_option("--radius", spec.radius, "sphere radius [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  sed->add_option("--container-radius", spec.container_radius, "cylinder radius [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  sed->add_option("--seed", spec.seed, "insertion seed")->capture_default_str();
-  sed->add_option("--mu", base.law.friction, "friction coefficient")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sed->add_option("--restitution", base.law.restitution, "restitution coefficient e in (0,1]")->capture_default_str();
-  sed->add_option("--kn", base.law.kn, "normal stiffness [N/m]")->capture_default_str()->check(CLI::PositiveNumber);
-  sed->add_option("--eta", base.fluid.viscosity, "fluid viscosity [Pa s]")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sed->add_option("--fluid-density", base.fluid.density, "fluid density [kg/m^3]")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sed->add_option("--max-time", spec.max_time, "settling time limit [s]")->capture_default_str()->check(CLI::PositiveNumber);
+  // Every number is checked whole, finite and in range before it reaches the
+  // engine (CLI11's own Range lets NaN through); the bounds are in docs/cli.md.
+  constexpr double kBig = std::numeric_limits<double>::max();
+  sed->add_option("--grains", spec.grains, "number of spheres")->capture_default_str()
+      ->check(cli::integer_in(1, cli::kMaxSedimentGrains));
+  sed->add_option("--radius", spec.radius, "sphere radius [m]")->capture_default_str()->check(cli::real_in(0, kBig, true));
+  sed->add_option("--container-radius", spec.container_radius, "cylinder radius [m]")->capture_default_str()
+      ->check(cli::real_in(0, kBig, true));
+  sed->add_option("--seed", spec.seed, "insertion seed")->capture_default_str()->check(cli::unsigned_integer());
+  sed->add_option("--mu", base.law.friction, "friction coefficient")->capture_default_str()->check(cli::real_in(0, kBig));
+  sed->add_option("--restitution", base.law.restitution, "restitution coefficient e in (0,1]")->capture_default_str()
+      ->check(cli::real_in(0, 1, true));
+  sed->add_option("--kn", base.law.kn, "normal stiffness [N/m]")->capture_default_str()->check(cli::real_in(0, kBig, true));
+  sed->add_option("--eta", base.fluid.viscosity, "fluid viscosity [Pa s]")->capture_default_str()
+      ->check(cli::real_in(0, kBig));
+  sed->add_option("--fluid-density", base.fluid.density, "fluid density [kg/m^3]")->capture_default_str()
+      ->check(cli::real_in(0, kBig));
+  sed->add_option("--max-time", spec.max_time, "settling time limit [s]")->capture_default_str()
+      ->check(cli::real_in(0, cli::kMaxSettleTime, true));
 
   // CLI11 lists only a verb's own options under `jamlab VERB --help`; say
   // there that the global ones may follow the verb too.
@@ -630,8 +698,16 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? kOk : kBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // One line, as for every other bad input (CLI11's own exit() adds a second).
+    std::string what = e.what();
+    for (char& ch : what)
+      if (ch == '\n') ch = ' ';
+    std::fprintf(stderr, "jamlab: %s (see `jamlab%s --help`)\n", what.c_str(), [&] {
+      for (CLI::App* verb : app.get_subcommands()) return " " + verb->get_name();
+      return std::string();
+    }().c_str());
+    return kBadInput;
   }
   spdlog::set_pattern("[%H:%M:%S] %v");
   cli::install_signal_handlers();
@@ -643,13 +719,13 @@ int main(int argc, char** argv) {
       return verb_branch(ledger_dir, step, out_dir, *seed_opt ? std::optional<std::uint64_t>(seed) : std::nullopt,
                          sets, threads, no_run, quiet);
     if (*replay) {
-      const ledger::Ledger led = ledger::Ledger::open(ledger_dir, ledger::Mode::Read);
+      const ledger::Ledger led = open_intact(ledger_dir);
       if (step < 1 || step >= led.steps())
         throw Failure{kBadInput, "--step " + std::to_string(step) + ": replayable steps are 1.." +
                                      std::to_string(led.steps() - 1)};
       return replay_one(led, step, force, frames, frames_out, quiet);
     }
-    if (*verify) return verb_verify(ledger_dir, replay_range, force, quiet);
+    if (*verify) return verb_verify(ledger_dir, replay_range, force, repair, quiet);
     if (*inspect) return verb_inspect(ledger_dir, as_json);
     if (*config) {
       std::cout << defaults_documented();
@@ -668,8 +744,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "jamlab: %s\n", e.what());
     return kBadInput;
   } catch (const ledger::Error& e) {
-    std::fprintf(stderr, "jamlab: %s\n", e.what());
     const auto k = e.kind();
+    if (k == ledger::ErrorKind::Damaged) {
+      // A damaged ledger is bad input (exit 2) for every verb but verify,
+      // which reports damage with exit 1: one line naming the file, and where
+      // to look further.
+      std::string what = e.what();
+      for (auto at = what.find("verify()"); at != std::string::npos; at = what.find("verify()"))
+        what.replace(at, 8, "`jamlab verify`");
+      if (what.find("is damaged") == std::string::npos) what = "damaged ledger: " + what;
+      if (what.find("verify") == std::string::npos) what += " (`jamlab verify` lists every problem)";
+      std::fprintf(stderr, "jamlab: %s\n", what.c_str());
+      return kBadInput;
+    }
+    std::fprintf(stderr, "jamlab: %s\n", e.what());
     return (k == ledger::ErrorKind::NotALedger || k == ledger::ErrorKind::FormatVersion ||
             k == ledger::ErrorKind::Locked || k == ledger::ErrorKind::Usage || k == ledger::ErrorKind::BuildMismatch)
                ? kBadInput

@@ -186,6 +186,25 @@ Series load_series(const fs::path& dir) {
   s.name = fs::absolute(dir).lexically_normal().filename().string();
   if (s.name.empty()) s.name = fs::absolute(dir).lexically_normal().parent_path().filename().string();
   const std::int64_t n = led.steps();
+  // Damage that leaves every step's numbers readable (a damaged step file
+  // whose row index.h5 still holds, a damaged index whose step files are
+  // intact) is listed in report.md below. Damage that loses numbers or the
+  // config is bad input, one line: a figure must not plot a placeholder.
+  if (led.config().empty())
+    throw ledger::Error(ledger::ErrorKind::Damaged,
+                        "ledger " + dir.string() + " is damaged: ledger.h5 (config, provenance) is unreadable");
+  for (std::int64_t k = 0; k < n; ++k)
+    if (led.summary(k).step_hash == ledger::Hash128{})  // a placeholder: no committed record hashes to zero
+      throw ledger::Error(ledger::ErrorKind::Damaged, "ledger " + dir.string() + " is damaged: step " +
+                                                          std::to_string(k) + " is unreadable and index.h5 does not "
+                                                          "hold its numbers");
+  std::int64_t damaged = 0;
+  for (std::int64_t k = 0; k < n; ++k) {
+    const std::string why = led.step_file_problem(k);
+    if (why.empty()) continue;
+    if (damaged++ < 10) s.missing.push_back("damaged step file " + why + " (its numbers come from index.h5; `jamlab verify` says more)");
+  }
+  if (damaged > 10) s.missing.push_back(std::to_string(damaged - 10) + " more damaged step files (`jamlab verify` lists them)");
   for (std::int64_t k = 0; k < n; ++k) {
     const auto& r = led.summary(k);
     s.steps.push_back(measures_of(r));
