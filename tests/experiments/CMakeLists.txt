@@ -20,10 +20,13 @@ add_executable(experiments_cli_tests
   threads_test.cpp
   config_errors_test.cpp
   fuzz_test.cpp
+  examples_test.cpp
 )
 target_link_libraries(experiments_cli_tests PRIVATE GTest::gtest GTest::gtest_main jamlab_cli_harness
                       ${HDF5_C_LIBRARIES})
 target_include_directories(experiments_cli_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
+# examples_test.cpp globs this folder at test time.
+target_compile_definitions(experiments_cli_tests PRIVATE JAMLAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(experiments_cli_tests jamlab)
 # One OpenMP thread per process (as jamlab_add_gtest does; the children
 # inherit it, and --threads overrides it where a test asks for more). Each
