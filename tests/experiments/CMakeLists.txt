@@ -20,6 +20,7 @@ add_executable(experiments_cli_tests
   threads_test.cpp
   config_errors_test.cpp
   fuzz_test.cpp
+  input_damage_test.cpp
   examples_test.cpp
 )
 target_link_libraries(experiments_cli_tests PRIVATE GTest::gtest GTest::gtest_main jamlab_cli_harness
