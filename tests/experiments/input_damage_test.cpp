@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "cli_harness.hpp"
+#include "ledger/index.hpp"
 #include "ledger/ledger.hpp"
 
 namespace {
@@ -161,6 +162,33 @@ TEST_F(Damage, VerifySaysTheIndexIsDerivedAndRepairRebuildsIt) {
     const ChildResult again = jamlab({"verify", dir_.string()});
     EXPECT_TRUE(again.exited && again.code == 0) << again.describe();
   }
+}
+
+TEST_F(Damage, RepairRewritesAReadableIndexThatDisagreesWithTheStepFiles) {
+  // An index that reads fine, has this ledger's id, every row and the newest
+  // step's hash, but a wrong number in a middle row (as a buggy build could
+  // write it): a reader would take it as current, and so would a writer's
+  // open. verify names the row; --repair re-reads every record.
+  const auto index = dir_ / "index.h5";
+  const auto before = raw_table(index);
+  ASSERT_TRUE(before.has_value());
+  std::string id;
+  auto rows = ledger::detail::read_index(index, "index.h5", id);
+  ASSERT_EQ(rows.size(), 3u);
+  rows[1].phi_after += 0.125;
+  ledger::detail::write_index(index, id, rows);
+  EXPECT_NE(ledger::Ledger::open(dir_, ledger::Mode::Read).summary(1).phi_after,
+            ledger::Ledger::open(dir_, ledger::Mode::Read).read_record(1).phi_after)
+      << "the spoiled index was not taken as current: this test would prove nothing";
+  const ChildResult v = jamlab({"verify", dir_.string()});
+  EXPECT_TRUE(v.exited && v.code == 1) << v.describe();
+  EXPECT_NE(v.out.find("/steps[1].phi_after"), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find("--repair"), std::string::npos) << v.out;
+  const ChildResult r = jamlab({"verify", dir_.string(), "--repair"});
+  EXPECT_TRUE(r.exited && r.code == 0) << r.describe();
+  const auto after = raw_table(index);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_TRUE(*after == *before) << "the rebuilt /steps table differs from the writer's";
 }
 
 TEST_F(Damage, RepairDoesNotPretendToRebuildStepFiles) {
