@@ -472,11 +472,20 @@ int verb_analyse(const std::string& dir, const std::string& range, bool full, bo
   return kOk;
 }
 
-int verb_report(const std::vector<std::string>& dirs, const std::string& out, bool quiet) {
+int verb_report(const std::vector<std::string>& dirs, const std::string& out, const std::string& paper_csv,
+                bool quiet) {
   std::vector<report::Series> series;
   for (const auto& d : dirs) series.push_back(report::load_series(d));
   if (fs::exists(out) && !fs::is_directory(out)) throw Failure{kBadInput, "--out " + out + " is not a folder"};
-  const report::Outcome o = report::write_report(series, out);
+  std::vector<report::PaperValue> paper;
+  if (!paper_csv.empty()) {
+    try {
+      paper = report::load_paper_values(paper_csv);
+    } catch (const std::exception& e) {
+      throw Failure{kBadInput, std::string("--paper: ") + e.what()};
+    }
+  }
+  const report::Outcome o = report::write_report(series, out, paper_csv.empty() ? nullptr : &paper);
   if (!o.gnuplot_found)
     std::fprintf(stderr, "jamlab: gnuplot not found: no figures drawn; CSV and report.md written to %s\n",
                  out.c_str());
@@ -647,6 +656,9 @@ int main(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "figures (PNG, SVG), their data (CSV) and report.md for ledgers");
   report->add_option("ledgers", report_dirs, "one or more ledger folders (overlaid)")->required();
   report->add_option("--out", out_dir, "output folder (created)")->required();
+  std::string paper_csv;
+  report->add_option("--paper", paper_csv,
+                     "also draw the paper's stated values from this CSV (examples/paper/paper-values.csv)");
 
   auto* render = app.add_subcommand("render", "render step K with POV-Ray into a PNG (the paper's Fig. 1)");
   render->add_option("ledger", ledger_dir, "ledger folder")->required();
@@ -733,7 +745,7 @@ int main(int argc, char** argv) {
     }
     if (*sed) return run_sediment(spec, base, quiet);
     if (*analyse) return verb_analyse(ledger_dir, steps_range, full, quiet);
-    if (*report) return verb_report(report_dirs, out_dir, quiet);
+    if (*report) return verb_report(report_dirs, out_dir, paper_csv, quiet);
     if (*render)
       return verb_render(ledger_dir, step, out_dir, render_options(colour, cutaway, width, height), threads, quiet);
     if (*exp) return verb_export(ledger_dir, step, format, out_dir, render_options(colour, cutaway, width, height), quiet);

@@ -75,5 +75,20 @@ TEST(PaperValues, TheReportDrawsThemAsAReferenceSeries) {
   if (on_path("gnuplot")) EXPECT_TRUE(png_size(out / "phi_vs_removed.png"));
 }
 
+TEST(PaperValues, TheReportVerbTakesThemAndRefusesAMissingFile) {
+  TempDir tmp("papercli");
+  const fs::path led = make_ledger(tmp, "v.ledger", 50, 1);
+  ASSERT_FALSE(led.empty());
+  auto r = run_jamlab({"report", led.string(), "--out", (tmp / "a").string(), "--paper", kPaperValues, "-q"},
+                      tmp.path());
+  ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
+  EXPECT_NE(read_text(tmp / "a" / "phi_vs_removed.gp").find("paper (text)"), std::string::npos);
+  r = run_jamlab({"report", led.string(), "--out", (tmp / "b").string(), "--paper", (tmp / "none.csv").string(), "-q"},
+                 tmp.path());
+  ASSERT_TRUE(r.exited);
+  EXPECT_EQ(r.code, 2) << r.describe();
+  EXPECT_NE(r.err.find("--paper"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace jamlab::experiments::test
