@@ -49,7 +49,11 @@ stage "contact_accuracy (4000 pairs per class)" "$build/tests/contact/contact_ac
 #  - experiments.Robustness.WideContainerWithFewGrainsRunsInBoundedMemory
 #    caps the child's address space at 1 GiB (`ulimit -v`): ASan reserves
 #    terabytes of shadow memory and cannot start under such a cap.
-san_exclude='^experiments\.Robustness\.WideContainerWithFewGrainsRunsInBoundedMemory$'
+#  - experiments.Fuzz.StructuredMutationsGiveAConfigErrorOrAValidRun: some
+#    mutants nest JSON hundreds deep, and nlohmann's recursive serializer in
+#    the test process overflows the stack with ASan's larger frames (seen
+#    2026-12-20); the jamlab runs it drives are covered by the Release suite.
+san_exclude='^experiments\.(Robustness\.WideContainerWithFewGrainsRunsInBoundedMemory|Fuzz\.StructuredMutationsGiveAConfigErrorOrAValidRun)$'
 # abort_on_error: a finding in a jamlab child ends it with SIGABRT, which no
 # test accepts, where a plain exit 1 could pass for "run failed".
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"

@@ -157,8 +157,9 @@ TEST_F(Damage, VerifySaysTheIndexIsDerivedAndRepairRebuildsIt) {
     EXPECT_TRUE(*after == *before) << "the rebuilt /steps table differs from the writer's";
     EXPECT_EQ(table_difference(table, read_table(dir_)), "");
     // A reader now takes the index as it is (no in-memory rebuild).
-    for (const auto& n : ledger::Ledger::open(dir_, ledger::Mode::Read).notes())
-      EXPECT_EQ(n.find("index"), std::string::npos) << n;
+    // The ledger must outlive the loop: notes() refers into it.
+    const auto reader = ledger::Ledger::open(dir_, ledger::Mode::Read);
+    for (const auto& n : reader.notes()) EXPECT_EQ(n.find("index"), std::string::npos) << n;
     const ChildResult again = jamlab({"verify", dir_.string()});
     EXPECT_TRUE(again.exited && again.code == 0) << again.describe();
   }
