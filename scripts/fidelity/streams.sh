@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Issue 16's removal experiments as run on 2026-12-20 (docs/fidelity.md), from the
+# preparations that preps.sh makes. Run from a copy of scripts/fidelity under runs/.
+#   streams.sh defaults | fixed        (BIN: a jamlab build copied beside, default ../jamlab)
+cd "$(dirname "$0")"
+B=${JAMLAB:-../jamlab}
+M=measure.bulk_margin_diameters=2
+case "${1:-}" in
+  defaults)  # b: the rest-window defaults from each start, 50 removals
+    ./exp.sh $B d-mu024 p-mu024 50 $M stability.window.time=0.05
+    ./exp.sh $B d-mu1000 p-mu1000 50 $M stability.window.time=0.05
+    ./exp.sh $B d-mu1000eta p-mu1000-eta002 50 $M stability.window.time=0.05
+    ./exp.sh $B d-mu05 p-mu05 50 $M stability.window.time=0.05
+    ./exp.sh $B d-mu1000e01 p-mu1000-e01 50 $M stability.window.time=0.05 contact.restitution=0.5 ;;
+  fixed)     # c: every relaxation a fixed 1 s (the certificate can never pass), capped at 15 removals
+    ./cap.sh f-mu024 15 & ./exp.sh $B f-mu024 p-mu024 50 $M stability.kinetic_ratio=0 stability.window.time=0; wait
+    ./cap.sh f-mu1000eta 15 & ./exp.sh $B f-mu1000eta p-mu1000-eta002 50 $M stability.kinetic_ratio=0 stability.window.time=0; wait ;;
+  *) echo "usage: streams.sh defaults|fixed" >&2; exit 2 ;;
+esac
