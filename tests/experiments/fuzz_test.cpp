@@ -12,6 +12,8 @@
 // finish in a fraction of a second.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <atomic>
 #include <cctype>
 #include <cmath>
@@ -268,9 +270,18 @@ void mutate(XorShift& rng, json& doc) {
   }
 }
 
+/// JAMLAB_FUZZ_SCALE=N multiplies the structured sample and its binary runs by
+/// N: a long run outside CI (docs/cli.md records one); 1 in CI.
+int fuzz_scale() {
+  const char* s = std::getenv("JAMLAB_FUZZ_SCALE");
+  const int v = s ? std::atoi(s) : 1;
+  return v >= 1 ? v : 1;
+}
+
 TEST(Fuzz, StructuredMutationsGiveAConfigErrorOrAValidRun) {
-  constexpr int kCases = 1000;
-  constexpr int kBinaryInvalid = 30, kBinaryValid = 25;
+  const int scale = fuzz_scale();
+  const int kCases = 1000 * scale;
+  const int kBinaryInvalid = 30 * scale, kBinaryValid = 25 * scale;
   Fuzzer fz(0xF022'0004ull, "fuzz");
   const json base = fuzz_base();
   int invalid_run = 0, valid_run = 0;
