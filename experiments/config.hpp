@@ -108,7 +108,7 @@ struct CampaignConfig {
 /// less than `phi`. The defaults resolve a tenth of the paper's smallest mean
 /// displacement per removal and a sixth of its mean fall of φ per removal.
 struct RestWindowConfig {
-  double time = 0.05;               ///< window length [s] (0: the certificate alone, as before the window existed)
+  double time = 0.05;               ///< window length [s] (0: the certificate alone)
   double max_displacement = 5e-4;   ///< largest |Δx| / R of a constrained grain over the window
   double mean_displacement = 2.5e-5;///< mean |Δx| / R of the constrained grains over the window
   double phi = 1e-5;                ///< largest |Δφ| of the bulk over the window
