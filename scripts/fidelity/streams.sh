@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Issue 16's removal experiments as run on 2026-12-20 (docs/fidelity.md), from the
 # preparations that preps.sh makes. Run from a copy of scripts/fidelity under runs/.
-#   streams.sh defaults | fixed        (BIN: a jamlab build copied beside, default ../jamlab)
+#   streams.sh defaults | fixed | h3   (BIN: a jamlab build copied beside, default ../jamlab)
 cd "$(dirname "$0")"
 B=${JAMLAB:-../jamlab}
 M=measure.bulk_margin_diameters=2
@@ -15,5 +15,15 @@ case "${1:-}" in
   fixed)     # c: every relaxation a fixed 1 s (the certificate can never pass), capped at 15 removals
     ./cap.sh f-mu024 15 & ./exp.sh $B f-mu024 p-mu024 50 $M stability.kinetic_ratio=0 stability.window.time=0; wait
     ./cap.sh f-mu1000eta 15 & ./exp.sh $B f-mu1000eta p-mu1000-eta002 50 $M stability.kinetic_ratio=0 stability.window.time=0; wait ;;
-  *) echo "usage: streams.sh defaults|fixed" >&2; exit 2 ;;
+  h3)        # H3: removals at the preparation's friction instead of mu = 1000 (same draws), two seeds
+    ./exp.sh $B c-mu024 p-mu024 50 $M stability.window.time=0.05 campaign.friction=0.24
+    ./exp.sh $B c-mu05 p-mu05 50 $M stability.window.time=0.05 campaign.friction=0.5
+    if [[ ! -d p-mu024-s17.ledger ]]; then
+      /usr/bin/python3 -c "
+import json; c = json.load(open('p-mu024.json')); c['seed'] = 17; json.dump(c, open('p-mu024-s17.json', 'w'), indent=1)"
+      OMP_WAIT_POLICY=PASSIVE nice -n 10 $B run p-mu024-s17.json --ledger p-mu024-s17.ledger --threads 1 -q > p-mu024-s17.log 2>&1
+    fi
+    ./exp.sh $B d-mu024-s17 p-mu024-s17 50 $M stability.window.time=0.05
+    ./exp.sh $B c-mu024-s17 p-mu024-s17 50 $M stability.window.time=0.05 campaign.friction=0.24 ;;
+  *) echo "usage: streams.sh defaults|fixed|h3" >&2; exit 2 ;;
 esac
