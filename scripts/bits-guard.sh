@@ -5,8 +5,10 @@
 #   scripts/bits-guard.sh build/experiments/jamlab > before.txt
 #   (change, rebuild)
 #   scripts/bits-guard.sh build/experiments/jamlab | diff before.txt -
-# Takes about 2 minutes on 2 cores. Exit code: 0 ok, 1 a run failed, 2 bad usage.
+# Takes 3-5 minutes on 2 cores. Exit code: 0 ok, 1 a run failed, 2 bad usage.
 set -u
+# Idle OpenMP threads sleep: on a busy machine spinning ones would take a core each.
+export OMP_WAIT_POLICY=PASSIVE
 BIN=${1:?usage: bits-guard.sh JAMLAB_BINARY}
 [[ -x $BIN ]] || { echo "bits-guard: $BIN is not an executable" >&2; exit 2; }
 BIN=$(readlink -f "$BIN")
