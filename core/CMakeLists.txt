@@ -1,6 +1,8 @@
 # core/: the DEM engine. Depends on Eigen, OpenMP and Random123 only.
 add_library(jamlab_core
+  contact_law.cpp
   engine.cpp
+  error.cpp
   force_kernel.cpp
   narrow_phase.cpp
   rigid_body.cpp

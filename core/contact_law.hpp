@@ -1,13 +1,51 @@
 #pragma once
 /// \file contact_law.hpp
-/// The contact law of eq. 1 and 2 for one contact, shared by grain–grain and
-/// grain–wall contacts. Inline, branch-light, no allocation: this is the hot loop.
+/// The contact law of eq. 1 and 2: its parameters, the constants and time
+/// scales derived from them, and the evaluation of one contact, shared by
+/// grain–grain and grain–wall contacts (inline, branch-light, no allocation:
+/// this is the hot loop).
 #include <algorithm>
 #include <cmath>
 
 #include "core/vec3.hpp"
 
 namespace jamlab::core {
+
+/// The paper's contact law (eq. 1 and 2), linear spring-dashpot with a
+/// Cundall–Strack tangential history spring.
+struct ContactLaw {
+  double kn = 1.0e5;                 ///< normal stiffness k_n [N/m] (paper: 1e5)
+  double kt_over_kn = 2.0 / 7.0;     ///< k_t / k_n; 2/7 makes tangential and normal periods equal for spheres
+  double restitution = 0.5;          ///< normal restitution e in (0, 1] (paper: 0.5)
+  double ct_over_cn = 0.5;           ///< C_t / C_n (LAMMPS' default gamma_t = gamma_n / 2)
+  double friction = 0.5;             ///< Coulomb coefficient μ >= 0 (paper: 0 to 1000)
+  /// Coulomb coefficient of grain–wall contacts; negative: the grains'
+  /// `friction`. The paper does not give its walls' friction (docs/physics.md).
+  double wall_friction = -1.0;
+  /// Clip the normal force at zero (no tensile damping force at the end of a
+  /// contact). Off by default: eq. 1 with C_n from e gives e exactly only
+  /// when the small tensile tail is kept.
+  bool clip_tensile = false;
+};
+
+/// Time scales of a contact law for a given reduced mass.
+struct ContactTimes {
+  double contact_time = 0;    ///< t_c = π / sqrt(k_n/m* - (C_n/2m*)²) [s]
+  double stability_limit = 0; ///< largest stable explicit dt [s]
+  double normal_damping = 0;  ///< C_n [kg/s]
+  double damping_ratio = 0;   ///< ζ = -ln e / sqrt(π² + ln² e)
+};
+
+/// ζ from the restitution coefficient e (e = 1 gives 0).
+double damping_ratio(double restitution);
+/// Largest stable time step of the engine's scheme for one spring-dashpot
+/// mode of angular frequency ω and damping ratio ζ (spectral radius of the
+/// one-step map, see docs/physics.md).
+double critical_step(double omega, double zeta);
+/// C_n, t_c and the stability limit for reduced mass m* (see docs/physics.md);
+/// `contact_corrections`: the limit of the scheme with the calibrated C_n.
+ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius,
+                           bool contact_corrections = false);
 
 /// Law constants derived once from `ContactLaw` (so the loop does no logs or exps).
 struct LawConstants {
@@ -18,6 +56,9 @@ struct LawConstants {
   double mu = 0;          ///< Coulomb coefficient
   bool clip_tensile = false; ///< clip F_n at zero
 };
+
+/// Law constants from a ContactLaw.
+LawConstants make_law_constants(const ContactLaw& law);
 
 /// Output of one contact evaluation.
 struct ContactForce {

@@ -14,56 +14,17 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/checkpoint.hpp"
+#include "core/error.hpp"
 #include "core/grain_state.hpp"
 #include "core/narrow_phase.hpp"
 #include "core/scene.hpp"
 #include "core/stability.hpp"
 
 namespace jamlab::core {
-
-/// Why the engine refused or stopped.
-enum class ErrorKind {
-  InvalidScene,    ///< a scene or grain value out of range
-  TimeStepTooLarge,///< dt above the stability limit and not forced
-  BlowUp,          ///< non-finite values, runaway overlap or energy growth
-  UnknownGrain,    ///< an id that is not present
-};
-
-/// The one exception type core throws; `what()` is a complete one-line message.
-class Error : public std::runtime_error {
- public:
-  /// Construct with a kind and a complete message.
-  Error(ErrorKind kind, const std::string& msg) : std::runtime_error(msg), kind_(kind) {}
-  /// The kind of failure.
-  ErrorKind kind() const { return kind_; }
-
- private:
-  ErrorKind kind_;
-};
-
-/// Time scales of a contact law for a given reduced mass.
-struct ContactTimes {
-  double contact_time = 0;    ///< t_c = π / sqrt(k_n/m* - (C_n/2m*)²) [s]
-  double stability_limit = 0; ///< largest stable explicit dt [s]
-  double normal_damping = 0;  ///< C_n [kg/s]
-  double damping_ratio = 0;   ///< ζ = -ln e / sqrt(π² + ln² e)
-};
-
-/// ζ from the restitution coefficient e (e = 1 gives 0).
-double damping_ratio(double restitution);
-/// Largest stable time step of the engine's scheme for one spring-dashpot
-/// mode of angular frequency ω and damping ratio ζ (spectral radius of the
-/// one-step map, see docs/physics.md).
-double critical_step(double omega, double zeta);
-/// C_n, t_c and the stability limit for reduced mass m* (see docs/physics.md);
-/// `contact_corrections`: the limit of the scheme with the calibrated C_n.
-ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius,
-                           bool contact_corrections = false);
 
 /// Instantaneous counts and energies for monitoring and the blow-up detector.
 struct EngineDiagnostics {
@@ -87,21 +48,6 @@ struct ContactRecord {
   Vec3 force;                 ///< force on i [N]
   bool sliding = false;       ///< tangential force at the Coulomb limit
 };
-
-/// A contact whose narrow phase did not converge in some step (it carried no
-/// force then), by stable ids, for replay.
-struct ContactFailure {
-  GrainId a = 0;           ///< grain (the smaller id of a pair)
-  GrainId b = 0;           ///< other grain of a pair (unused for a wall)
-  std::uint32_t wall = 0;  ///< wall index (when `with_wall`)
-  bool with_wall = false;  ///< a grain–wall contact
-  bool operator==(const ContactFailure&) const = default;
-};
-
-/// Sort failures into their canonical order (grain a, then walls after
-/// pairs, then partner) and drop repeats: the order a ledger stores, whatever
-/// order threads or merged runs found them in.
-void canonicalise(std::vector<ContactFailure>& failures);
 
 class ForceKernel;
 struct VelocityPredictor;

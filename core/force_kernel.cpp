@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/engine.hpp"
+#include "core/error.hpp"
 #include "core/narrow_phase.hpp"
 #include "core/rigid_body.hpp"
 
@@ -18,17 +18,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 Vec3 VelocityPredictor::tensor_step(std::size_t k) const {
   return angular_velocity_lab(q[k], h * trq[k], principal[k]);
-}
-
-LawConstants make_law_constants(const ContactLaw& law) {
-  LawConstants c;
-  c.kn = law.kn;
-  c.kt = law.kt_over_kn * law.kn;
-  c.two_zeta_sqrt_kn = 2.0 * damping_ratio(law.restitution) * std::sqrt(law.kn);
-  c.ct_over_cn = law.ct_over_cn;
-  c.mu = law.friction;
-  c.clip_tensile = law.clip_tensile;
-  return c;
 }
 
 ForceKernel::ForceKernel(const Scene& scene, double skin, double dt)

@@ -345,7 +345,4 @@ class ForceKernel {
   std::vector<std::vector<std::uint32_t>> thread_i_, thread_j_;
 };
 
-/// Law constants from a ContactLaw.
-LawConstants make_law_constants(const ContactLaw& law);
-
 }  // namespace jamlab::core

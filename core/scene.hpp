@@ -7,26 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "core/contact_law.hpp"
 #include "core/vec3.hpp"
 
 namespace jamlab::core {
-
-/// The paper's contact law (eq. 1 and 2), linear spring-dashpot with a
-/// Cundall–Strack tangential history spring.
-struct ContactLaw {
-  double kn = 1.0e5;                 ///< normal stiffness k_n [N/m] (paper: 1e5)
-  double kt_over_kn = 2.0 / 7.0;     ///< k_t / k_n; 2/7 makes tangential and normal periods equal for spheres
-  double restitution = 0.5;          ///< normal restitution e in (0, 1] (paper: 0.5)
-  double ct_over_cn = 0.5;           ///< C_t / C_n (LAMMPS' default gamma_t = gamma_n / 2)
-  double friction = 0.5;             ///< Coulomb coefficient μ >= 0 (paper: 0 to 1000)
-  /// Coulomb coefficient of grain–wall contacts; negative: the grains'
-  /// `friction`. The paper does not give its walls' friction (docs/physics.md).
-  double wall_friction = -1.0;
-  /// Clip the normal force at zero (no tensile damping force at the end of a
-  /// contact). Off by default: eq. 1 with C_n from e gives e exactly only
-  /// when the small tensile tail is kept.
-  bool clip_tensile = false;
-};
 
 /// A wall of the container. All walls use the grains' contact law with the
 /// wall's reduced mass equal to the grain mass.
