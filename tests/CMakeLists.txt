@@ -2,10 +2,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Helper: one GoogleTest executable per folder.
+# Helper: one GoogleTest executable per folder. LINK names the one layer
+# the tests need (core tests: jamlab_core, so they cannot reach the floors
+# above it); without it, jamlab_experiments (everything).
 function(jamlab_add_gtest name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main jamlab_experiments)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LINK" "")
+  if(NOT arg_LINK)
+    set(arg_LINK jamlab_experiments)
+  endif()
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${arg_LINK})
   # One OpenMP thread per test unless a test asks for more (scene.threads):
   # ctest runs tests side by side, and spinning OpenMP barriers on an
   # oversubscribed machine cost more than the threads gain.

@@ -3,7 +3,7 @@
 add_library(jamlab_contact_reference STATIC reference.cpp)
 target_link_libraries(jamlab_contact_reference PUBLIC jamlab_core)
 
-jamlab_add_gtest(jamlab_contact_tests
+jamlab_add_gtest(jamlab_contact_tests LINK jamlab_core
   test_superellipsoid.cpp
   test_narrow_phase.cpp
 )

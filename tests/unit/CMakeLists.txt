@@ -1,4 +1,4 @@
-jamlab_add_gtest(jamlab_unit_tests
+jamlab_add_gtest(jamlab_unit_tests LINK jamlab_core
   test_rng.cpp
   test_neighbours.cpp
   test_conservation.cpp
@@ -10,7 +10,7 @@ jamlab_add_gtest(jamlab_unit_tests
 )
 # Pure core modules for non-spherical grains (no engine, no scene): own target,
 # so they build and run in a second.
-jamlab_add_gtest(jamlab_rigid_tests
+jamlab_add_gtest(jamlab_rigid_tests LINK jamlab_core
   test_rigid_body.cpp
   test_spheroid_drag.cpp
 )
