@@ -251,7 +251,7 @@ int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64
   const Config c = config_of(led, 0);
   const ledger::ReplayStart rs = led.replay_start(k, force);
   if (!rs.same_build) spdlog::warn("{}", rs.build_note);
-  auto engine = rs.engine(scene_for(c, c.campaign.medium));
+  auto engine = std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), rs.parent_state);
   std::unique_ptr<FrameWriter> writer;
   FrameHook hook;
   if (frames > 0) {

@@ -9,7 +9,6 @@
 
 #include <random>
 
-#include "core/engine.hpp"
 #include "ledger/file_seal.hpp"
 #include "ledger/fs_util.hpp"
 #include "ledger/h5_util.hpp"
@@ -309,10 +308,6 @@ ReplayStart Ledger::replay_start(std::int64_t k, bool force) const {
   r.parent_state = read_state(k - 1);
   r.parent_record = read_record(k - 1);
   return r;
-}
-
-std::unique_ptr<core::Engine> ReplayStart::engine(const core::Scene& scene) const {
-  return std::make_unique<core::Engine>(scene, parent_state);
 }
 
 std::string Ledger::check_replay(std::int64_t k, const core::Checkpoint& replayed) const {

@@ -24,10 +24,6 @@
 #include "ledger/record.hpp"
 #include "ledger/state_hash.hpp"
 
-namespace jamlab::core {
-class Engine;
-struct Scene;
-}  // namespace jamlab::core
 
 namespace jamlab::ledger {
 
@@ -56,9 +52,6 @@ struct ReplayStart {
   StepRecord expected;              ///< record of step k: what the replay must reproduce
   bool same_build = true;           ///< step k was recorded by this build (revision and fingerprint)
   std::string build_note;           ///< when !same_build: which build recorded it, one line
-  /// Restore the parent state into a fresh engine for `scene` (the scene the
-  /// ledger's config describes; the ledger does not parse configs).
-  std::unique_ptr<core::Engine> engine(const core::Scene& scene) const;
 };
 
 /// A ledger opened for reading or writing. Move-only; the destructor releases the lock.

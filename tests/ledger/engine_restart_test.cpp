@@ -44,7 +44,7 @@ TEST(EngineRestart, RestoredStateContinuesBitForBit) {
   // Step 1 = the engine after 500 more steps; replaying it from step 0 gives the same bits.
   led.append(engine.checkpoint(), sample_record(1));
   const auto start = led.replay_start(1);
-  auto replay = start.engine(s.scene);
+  auto replay = std::make_unique<core::Engine>(s.scene, start.parent_state);
   replay->step(500);
   EXPECT_EQ(led.check_replay(1, replay->checkpoint()), "");
 }
