@@ -4,6 +4,7 @@ add_library(jamlab_core
   engine.cpp
   error.cpp
   force_kernel.cpp
+  grain_state.cpp
   narrow_phase.cpp
   rigid_body.cpp
   rng.cpp

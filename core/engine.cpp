@@ -57,31 +57,6 @@ Wall Wall::cylinder(double r, double cx, double cy) {
   return w;
 }
 
-void GrainState::erase(std::size_t i) {
-  auto drop = [i](auto& v) { v.erase(v.begin() + static_cast<std::ptrdiff_t>(i)); };
-  drop(id); drop(position); drop(velocity); drop(angular_velocity); drop(orientation);
-  drop(force); drop(torque); drop(radius); drop(mass); drop(inertia); drop(density);
-  drop(image_x); drop(image_y);
-  if (has_shapes()) { drop(semi_axes); drop(exponent); drop(principal_inertia); }
-}
-
-void GrainState::fill_sphere_shapes() {
-  const std::size_t n = size();
-  semi_axes.resize(n);
-  exponent.assign(n, 2.0);
-  principal_inertia.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    semi_axes[k] = {radius[k], radius[k], radius[k]};
-    principal_inertia[k] = {inertia[k], inertia[k], inertia[k]};
-  }
-}
-
-void GrainState::reserve(std::size_t n) {
-  id.reserve(n); position.reserve(n); velocity.reserve(n); angular_velocity.reserve(n);
-  orientation.reserve(n); force.reserve(n); torque.reserve(n); radius.reserve(n);
-  mass.reserve(n); inertia.reserve(n); density.reserve(n); image_x.reserve(n); image_y.reserve(n);
-}
-
 namespace {
 void validate_grain(const GrainSpec& g, const Scene& sc, std::size_t index) {
   const std::string where = "grain " + std::to_string(index) + ": ";
@@ -129,24 +104,25 @@ void push_grain(GrainState& s, const GrainSpec& g, GrainId id) {
     axes = {radius, radius, radius};
     moments = {inertia_scalar, inertia_scalar, inertia_scalar};
   }
-  s.id.push_back(id);
-  s.position.push_back(g.position);
-  s.velocity.push_back(g.velocity);
-  s.angular_velocity.push_back(g.angular_velocity);
-  s.orientation.push_back(q);
-  s.force.push_back(Vec3{});
-  s.torque.push_back(Vec3{});
-  s.radius.push_back(radius);
-  s.mass.push_back(m);
-  s.inertia.push_back(inertia_scalar);
-  s.density.push_back(g.density);
-  s.image_x.push_back(0);
-  s.image_y.push_back(0);
-  // (has_shapes() is still false after fill_sphere_shapes() on an empty state.)
-  if (g.shaped() || s.has_shapes()) {
-    s.semi_axes.push_back(axes);
-    s.exponent.push_back(exponent);
-    s.principal_inertia.push_back(moments);
+  // Every array grows by one (zero-initialised: forces, torques, image counts), then the new slot is filled.
+  const bool shapes = g.shaped() || s.has_shapes();
+  for_each_grain_array(s, [&](const GrainField& f, auto& v) {
+    if (f.presence == Presence::Always || shapes) v.emplace_back();
+  });
+  const std::size_t k = s.size() - 1;
+  s.id[k] = id;
+  s.position[k] = g.position;
+  s.velocity[k] = g.velocity;
+  s.angular_velocity[k] = g.angular_velocity;
+  s.orientation[k] = q;
+  s.radius[k] = radius;
+  s.mass[k] = m;
+  s.inertia[k] = inertia_scalar;
+  s.density[k] = g.density;
+  if (shapes) {
+    s.semi_axes[k] = axes;
+    s.exponent[k] = exponent;
+    s.principal_inertia[k] = moments;
   }
 }
 }  // namespace

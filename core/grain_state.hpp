@@ -1,9 +1,16 @@
 #pragma once
 /// \file grain_state.hpp
-/// Struct-of-arrays hot state of the grains. Storage index i is always in
-/// ascending stable-id order (removal compacts without reordering), so loops
-/// over i follow stable ids (determinism contract, rule 2).
+/// Struct-of-arrays hot state of the grains, and its schema. Storage index i
+/// is always in ascending stable-id order (removal compacts without
+/// reordering), so loops over i follow stable ids (determinism contract, rule 2).
+///
+/// Adding a per-grain field: declare it in GrainState and give it its line in
+/// for_each_grain_array. Erase, reserve, the engine's push, the ledger's
+/// writer, reader and validation and the state hash all loop over that list
+/// (the hash and the file in its order); the new field starts at zero for a
+/// new grain unless push_grain (engine.cpp) sets it.
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -12,6 +19,28 @@ namespace jamlab::core {
 
 /// Stable grain identifier; never reused after removal.
 using GrainId = std::uint64_t;
+
+/// Which states carry a per-grain array.
+enum class Presence : std::uint8_t {
+  Always,      ///< every state
+  WithShapes,  ///< only states with shape arrays (GrainState::has_shapes): a sphere state stores and hashes no more
+};
+
+/// One per-grain array of the schema (for_each_grain_array). Its width and
+/// element type are those of the vector's element (double, Vec3, Quat, ...).
+struct GrainField {
+  const char* name;   ///< canonical name: the state hash's and the ledger's default element name
+  const char* unit;   ///< SI unit in H5MD notation ("m s-1"), or nullptr when dimensionless
+  Presence presence;  ///< which states carry it
+};
+
+/// Numbers per grain of an element type (Vec3: 3, Quat: 4, a scalar: 1).
+template <class T>
+constexpr int element_width() {
+  if constexpr (std::is_same_v<T, Vec3>) return 3;
+  else if constexpr (std::is_same_v<T, Quat>) return 4;
+  else return 1;
+}
 
 /// Per-grain arrays, all of length size(). Index i is a storage slot, `id[i]` its stable id.
 struct GrainState {
@@ -49,8 +78,33 @@ struct GrainState {
   void fill_sphere_shapes();
   /// Remove storage slot i, keeping the order of the others.
   void erase(std::size_t i);
-  /// Reserve capacity for n grains.
+  /// Reserve capacity for n grains (the arrays every state carries).
   void reserve(std::size_t n);
+  /// True when this state carries the arrays of `presence`.
+  bool carries(Presence presence) const { return presence == Presence::Always || has_shapes(); }
 };
+
+/// Visit every per-grain array of `s` (a GrainState, const or not) in
+/// canonical order, f(const GrainField&, vector&): the one list of the
+/// arrays, in the order the state hash reads them.
+template <class State, class F>
+void for_each_grain_array(State& s, F&& f) {
+  f(GrainField{"id", nullptr, Presence::Always}, s.id);
+  f(GrainField{"position", "m", Presence::Always}, s.position);
+  f(GrainField{"velocity", "m s-1", Presence::Always}, s.velocity);
+  f(GrainField{"angular_velocity", "rad s-1", Presence::Always}, s.angular_velocity);
+  f(GrainField{"orientation", nullptr, Presence::Always}, s.orientation);
+  f(GrainField{"force", "N", Presence::Always}, s.force);
+  f(GrainField{"torque", "N m", Presence::Always}, s.torque);
+  f(GrainField{"radius", "m", Presence::Always}, s.radius);
+  f(GrainField{"mass", "kg", Presence::Always}, s.mass);
+  f(GrainField{"inertia", "kg m2", Presence::Always}, s.inertia);
+  f(GrainField{"density", "kg m-3", Presence::Always}, s.density);
+  f(GrainField{"image_x", nullptr, Presence::Always}, s.image_x);
+  f(GrainField{"image_y", nullptr, Presence::Always}, s.image_y);
+  f(GrainField{"semi_axes", "m", Presence::WithShapes}, s.semi_axes);
+  f(GrainField{"exponent", nullptr, Presence::WithShapes}, s.exponent);
+  f(GrainField{"principal_inertia", "kg m2", Presence::WithShapes}, s.principal_inertia);
+}
 
 }  // namespace jamlab::core

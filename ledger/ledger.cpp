@@ -53,25 +53,10 @@ void validate_checkpoint(const core::Checkpoint& cp) {
       throw Error(ErrorKind::Usage, std::string("checkpoint field ") + name + " has " + std::to_string(m) +
                                         " entries, id has " + std::to_string(n));
   };
-  same(g.position.size(), "position");
-  same(g.velocity.size(), "velocity");
-  same(g.angular_velocity.size(), "angular_velocity");
-  same(g.orientation.size(), "orientation");
-  same(g.force.size(), "force");
-  same(g.torque.size(), "torque");
-  same(g.radius.size(), "radius");
-  same(g.mass.size(), "mass");
-  same(g.inertia.size(), "inertia");
-  same(g.density.size(), "density");
-  same(g.image_x.size(), "image_x");
-  same(g.image_y.size(), "image_y");
-  if (g.has_shapes()) {
-    same(g.semi_axes.size(), "semi_axes");
-    same(g.exponent.size(), "exponent");
-    same(g.principal_inertia.size(), "principal_inertia");
-  } else if (!g.semi_axes.empty() || !g.principal_inertia.empty()) {
-    throw Error(ErrorKind::Usage, "checkpoint: shape arrays must be all empty or all filled");
-  }
+  core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+    if (g.carries(field.presence)) same(v.size(), field.name);
+    else if (!v.empty()) throw Error(ErrorKind::Usage, "checkpoint: shape arrays must be all empty or all filled");
+  });
 }
 
 StepRecord fill_record(StepRecord rec, const core::Checkpoint& cp, std::int64_t k, const Hash128& parent_hash,

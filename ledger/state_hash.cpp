@@ -28,6 +28,8 @@ class ByteWriter {
     out.insert(out.end(), p, p + sizeof(T));
   }
   void put_vec3(const core::Vec3& v) { put(v.x); put(v.y); put(v.z); }
+  void put(const core::Vec3& v) { put_vec3(v); }
+  void put(const core::Quat& q) { put(q.w); put(q.x); put(q.y); put(q.z); }
   std::vector<std::uint8_t> out;
 };
 
@@ -35,28 +37,11 @@ class ByteWriter {
 template <class F>
 void for_each_field(const core::Checkpoint& cp, F&& f) {
   const auto& g = cp.grains;
-  f("id", g.id.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.id[k]); });
-  f("position", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.position[k]); });
-  f("velocity", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.velocity[k]); });
-  f("angular_velocity", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.angular_velocity[k]); });
-  f("orientation", g.size(), [&](ByteWriter& w, std::size_t k) {
-    const auto& q = g.orientation[k];
-    w.put(q.w); w.put(q.x); w.put(q.y); w.put(q.z);
-  });
-  f("force", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.force[k]); });
-  f("torque", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.torque[k]); });
-  f("radius", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.radius[k]); });
-  f("mass", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.mass[k]); });
-  f("inertia", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.inertia[k]); });
-  f("density", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.density[k]); });
-  f("image_x", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.image_x[k]); });
-  f("image_y", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.image_y[k]); });
-  if (g.has_shapes()) {
+  core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
     // Only states with shape arrays hash them, so sphere states keep their hashes.
-    f("semi_axes", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.semi_axes[k]); });
-    f("exponent", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.exponent[k]); });
-    f("principal_inertia", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.principal_inertia[k]); });
-  }
+    if (!g.carries(field.presence)) return;
+    f(field.name, g.size(), [&v](ByteWriter& w, std::size_t k) { w.put(v[k]); });
+  });
   f("pair_springs", cp.pair_springs.size(), [&](ByteWriter& w, std::size_t k) {
     const auto& s = cp.pair_springs[k];
     w.put(s.id_a); w.put(s.id_b); w.put_vec3(s.spring);

@@ -1,6 +1,7 @@
 #include "ledger/step_file.hpp"
 
 #include <cstring>
+#include <string_view>
 #include <type_traits>
 
 #include "ledger/file_seal.hpp"
@@ -19,6 +20,49 @@ static_assert(sizeof(core::GrainId) == 8);
 namespace {
 using h5::Type;
 const char* kGrains = "/particles/grains";
+
+/// Where the format keeps a per-grain array of the schema (core::for_each_grain_array):
+/// by default the H5MD element /particles/grains/NAME with the field's unit. The
+/// exceptions are names and places that format 1 fixed.
+struct Place {
+  const char* element = nullptr;  ///< element name; nullptr: the dataset /restart/NAME (no unit attribute)
+  int image_column = -1;          ///< image_x, image_y: column 0, 1 of the element `image` (x, y, 0)
+  bool fill_minus_one = false;    ///< H5MD `id`: -1 declared as fill value
+};
+
+Place place_of(const core::GrainField& f) {
+  const std::string_view n = f.name;
+  if (n == "force" || n == "torque") return {};
+  if (n == "inertia") return {"moment_of_inertia"};
+  if (n == "image_x") return {"image", 0};
+  if (n == "image_y") return {"image", 1};
+  if (n == "id") return {"id", -1, true};
+  return {f.name};
+}
+
+/// The element carrying the shared step and time datasets (H5MD): written first.
+constexpr std::string_view kAnchor = "position";
+
+template <class T>
+inline constexpr bool kUnsupported = false;
+
+/// File type of an array's numbers (ids are H5MD's signed integers; their bits are the uint64's).
+template <class T>
+constexpr Type file_type() {
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, core::Vec3> || std::is_same_v<T, core::Quat>)
+    return Type::F64;
+  else if constexpr (std::is_same_v<T, std::int32_t>) return Type::I32;
+  else if constexpr (std::is_same_v<T, core::GrainId>) return Type::I64;
+  else static_assert(kUnsupported<T>, "a per-grain array of this element type needs a file type here");
+}
+
+/// Dimensions of a /restart array of n elements of T.
+template <class T>
+std::vector<hsize_t> restart_dims(hsize_t n) {
+  constexpr int w = core::element_width<T>();
+  if constexpr (w > 1) return {n, static_cast<hsize_t>(w)};
+  else return {n};
+}
 
 /// An H5MD time-dependent element with one frame: group NAME with value[1][N](...), step, time.
 void write_element(hid_t grains, const std::string& name, Type type, const void* data, hsize_t n, hsize_t width,
@@ -151,34 +195,37 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
                          std::vector<double>(meta.box.lower.begin(), meta.box.lower.end()));
         }
       }
-      // position carries the shared step/time datasets.
-      write_element(gr.get(), "position", Type::F64, g.position.data(), n, 3, "m", true);
-      {
-        h5::Handle pos = h5::open_group(gr.get(), "position");
-        h5::write_array(pos.get(), "step", Type::I64, &cp.step, {1}, {false, false});
-        h5::write_array(pos.get(), "time", Type::F64, &cp.time, {1}, {false, false});
-        h5::Handle t = h5::check(H5Dopen2(pos.get(), "time", H5P_DEFAULT), h5::Handle::Kind::Dataset, "time", "open");
-        h5::write_attr(t.get(), "unit", std::string("s"));
-      }
-      write_element(gr.get(), "id", Type::I64, g.id.data(), n, 1, nullptr, false, true);
+      // The anchor element first, then the rest in schema order; image_x and image_y share `image`.
       std::vector<std::int32_t> image(3 * n, 0);
-      for (hsize_t i = 0; i < n; ++i) {
-        image[3 * i] = g.image_x[i];
-        image[3 * i + 1] = g.image_y[i];
-      }
-      write_element(gr.get(), "image", Type::I32, image.data(), n, 3, nullptr, false);
-      write_element(gr.get(), "velocity", Type::F64, g.velocity.data(), n, 3, "m s-1", false);
-      write_element(gr.get(), "mass", Type::F64, g.mass.data(), n, 1, "kg", false);
-      write_element(gr.get(), "radius", Type::F64, g.radius.data(), n, 1, "m", false);
-      write_element(gr.get(), "orientation", Type::F64, g.orientation.data(), n, 4, nullptr, false);
-      write_element(gr.get(), "angular_velocity", Type::F64, g.angular_velocity.data(), n, 3, "rad s-1", false);
-      write_element(gr.get(), "moment_of_inertia", Type::F64, g.inertia.data(), n, 1, "kg m2", false);
-      write_element(gr.get(), "density", Type::F64, g.density.data(), n, 1, "kg m-3", false);
-      if (g.has_shapes()) {  // sphere-only states store no shape (format unchanged for them)
-        write_element(gr.get(), "semi_axes", Type::F64, g.semi_axes.data(), n, 3, "m", false);
-        write_element(gr.get(), "exponent", Type::F64, g.exponent.data(), n, 1, nullptr, false);
-        write_element(gr.get(), "principal_inertia", Type::F64, g.principal_inertia.data(), n, 3, "kg m2", false);
-      }
+      bool any_image = false;
+      auto write_grain_array = [&](const core::GrainField& field, const auto& v) {
+        using T = typename std::decay_t<decltype(v)>::value_type;
+        const Place pl = place_of(field);
+        const bool anchor = field.name == kAnchor;
+        if (pl.element == nullptr || !g.carries(field.presence)) return;
+        if (pl.image_column >= 0) {
+          if constexpr (std::is_same_v<T, std::int32_t>)
+            for (hsize_t i = 0; i < n; ++i) image[3 * i + static_cast<hsize_t>(pl.image_column)] = v[i];
+          any_image = true;
+          return;
+        }
+        write_element(gr.get(), pl.element, file_type<T>(), v.data(), n, core::element_width<T>(), field.unit, anchor,
+                      pl.fill_minus_one);
+        if (anchor) {
+          h5::Handle pos = h5::open_group(gr.get(), pl.element);
+          h5::write_array(pos.get(), "step", Type::I64, &cp.step, {1}, {false, false});
+          h5::write_array(pos.get(), "time", Type::F64, &cp.time, {1}, {false, false});
+          h5::Handle t = h5::check(H5Dopen2(pos.get(), "time", H5P_DEFAULT), h5::Handle::Kind::Dataset, "time", "open");
+          h5::write_attr(t.get(), "unit", std::string("s"));
+        }
+      };
+      core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+        if (field.name == kAnchor) write_grain_array(field, v);
+      });
+      core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+        if (field.name != kAnchor) write_grain_array(field, v);
+      });
+      if (any_image) write_element(gr.get(), "image", Type::I32, image.data(), n, 3, nullptr, false);
       if (!obs.contact_number.empty())
         write_element(gr.get(), "contact_number", Type::I32, obs.contact_number.data(), n, 1, nullptr, false);
       if (!obs.displacement.empty())
@@ -215,8 +262,11 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
       h5::write_attr(r.get(), "rng_seed", rec.rng.seed);
       h5::write_attr(r.get(), "rng_purpose", rec.rng.purpose);
       h5::write_attr(r.get(), "grains", static_cast<std::int64_t>(n));
-      h5::write_array(r.get(), "force", Type::F64, g.force.data(), {n, 3});
-      h5::write_array(r.get(), "torque", Type::F64, g.torque.data(), {n, 3});
+      core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+        using T = typename std::decay_t<decltype(v)>::value_type;
+        if (place_of(field).element == nullptr && g.carries(field.presence))
+          h5::write_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n));
+      });
       const hsize_t m = cp.pair_springs.size();
       std::vector<std::uint64_t> ids(2 * m);
       std::vector<core::Vec3> spr(m);
@@ -326,48 +376,36 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
         out.record.rng.purpose != h5::read_attr_u64(r.get(), "rng_purpose", ro))
       throw h5::Failure(ro + " attribute rng_seed", "RNG key disagrees with /record");
     const hsize_t n = static_cast<hsize_t>(ng);
-    g.id.resize(n);
-    g.position.resize(n);
-    g.velocity.resize(n);
-    g.angular_velocity.resize(n);
-    g.orientation.resize(n);
-    g.force.resize(n);
-    g.torque.resize(n);
-    g.radius.resize(n);
-    g.mass.resize(n);
-    g.inertia.resize(n);
-    g.density.resize(n);
-    g.image_x.resize(n);
-    g.image_y.resize(n);
     h5::Handle gr = h5::open_group(f.get(), "particles/grains");
     auto el = [&](const char* name, Type t, void* data, hsize_t width) {
       std::vector<hsize_t> dims = {1, n};
       if (width > 1) dims.push_back(width);
       h5::read_array(gr.get(), std::string(name) + "/value", t, data, dims, std::string(kGrains) + "/" + name + "/value");
     };
-    el("position", Type::F64, g.position.data(), 3);
-    el("id", Type::I64, g.id.data(), 1);
-    std::vector<std::int32_t> image(3 * n);
-    el("image", Type::I32, image.data(), 3);
-    for (hsize_t i = 0; i < n; ++i) {
-      g.image_x[i] = image[3 * i];
-      g.image_y[i] = image[3 * i + 1];
-    }
-    el("velocity", Type::F64, g.velocity.data(), 3);
-    el("mass", Type::F64, g.mass.data(), 1);
-    el("radius", Type::F64, g.radius.data(), 1);
-    el("orientation", Type::F64, g.orientation.data(), 4);
-    el("angular_velocity", Type::F64, g.angular_velocity.data(), 3);
-    el("moment_of_inertia", Type::F64, g.inertia.data(), 1);
-    el("density", Type::F64, g.density.data(), 1);
-    if (h5::exists(gr.get(), "exponent")) {
-      g.semi_axes.resize(n);
-      g.exponent.resize(n);
-      g.principal_inertia.resize(n);
-      el("semi_axes", Type::F64, g.semi_axes.data(), 3);
-      el("exponent", Type::F64, g.exponent.data(), 1);
-      el("principal_inertia", Type::F64, g.principal_inertia.data(), 3);
-    }
+    // A state has the shape arrays when its file has their elements.
+    bool shapes = false;
+    core::for_each_grain_array(g, [&](const core::GrainField& field, const auto&) {
+      const Place pl = place_of(field);
+      if (field.presence == core::Presence::WithShapes && pl.element && h5::exists(gr.get(), pl.element)) shapes = true;
+    });
+    std::vector<std::int32_t> image;
+    core::for_each_grain_array(g, [&](const core::GrainField& field, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      if (field.presence != core::Presence::Always && !shapes) return;
+      v.resize(n);
+      const Place pl = place_of(field);
+      if (pl.element == nullptr) return;  // a /restart array, read below
+      if (pl.image_column >= 0) {
+        if (image.empty()) {
+          image.resize(3 * n);
+          el(pl.element, Type::I32, image.data(), 3);
+        }
+        if constexpr (std::is_same_v<T, std::int32_t>)
+          for (hsize_t i = 0; i < n; ++i) v[i] = image[3 * i + static_cast<hsize_t>(pl.image_column)];
+        return;
+      }
+      el(pl.element, file_type<T>(), v.data(), core::element_width<T>());
+    });
     if (h5::exists(gr.get(), "contact_number")) {
       out.observables.contact_number.resize(n);
       el("contact_number", Type::I32, out.observables.contact_number.data(), 1);
@@ -393,8 +431,11 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
         np.failed_contacts.push_back({rows[4 * i], rows[4 * i + 1], static_cast<std::uint32_t>(rows[4 * i + 2]),
                                       rows[4 * i + 3] != 0});
     }
-    h5::read_array(r.get(), "force", Type::F64, g.force.data(), {n, 3}, ro + "/force");
-    h5::read_array(r.get(), "torque", Type::F64, g.torque.data(), {n, 3}, ro + "/torque");
+    core::for_each_grain_array(g, [&](const core::GrainField& field, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      if (place_of(field).element == nullptr && g.carries(field.presence))
+        h5::read_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n), ro + "/" + field.name);
+    });
 
     const auto pdims = h5::dataset_dims(r.get(), "pair_springs/ids", ro + "/pair_springs/ids");
     if (pdims.size() != 2 || pdims[1] != 2) throw h5::Failure(ro + "/pair_springs/ids", "shape must be (M, 2)");
