@@ -43,6 +43,12 @@ struct WallWarmStart {
   bool operator==(const WallWarmStart&) const = default;
 };
 
+/// Which states carry a restart list.
+enum class ListPresence : std::uint8_t {
+  Always,          ///< every state (possibly empty)
+  WithWarmStarts,  ///< only states with warm starts (Checkpoint::has_warm_starts): sphere states store and hash no more
+};
+
 /// Everything needed to continue a run bit-for-bit.
 struct Checkpoint {
   GrainState grains;                 ///< positions, velocities, forces (at the phase Verlet needs), ...
@@ -54,6 +60,35 @@ struct Checkpoint {
   double time = 0.0;                 ///< simulated time [s]
   double dt = 0.0;                   ///< the time step in use [s]
   GrainId next_id = 0;               ///< next id to hand out (ids are never reused)
+  /// True when the state has warm starts (some grain is non-spherical and touches).
+  bool has_warm_starts() const { return !pair_warm.empty() || !wall_warm.empty(); }
+  /// True when this state carries the lists of `presence`.
+  bool carries(ListPresence presence) const { return presence == ListPresence::Always || has_warm_starts(); }
 };
+
+/// One contact list of the restart state (for_each_restart_list). Its
+/// entries are keyed by a pair of ids (id_a, id_b) or by a grain and a wall
+/// (id, wall), and carry one vector.
+struct RestartList {
+  const char* name;       ///< canonical name: the state hash's and the ledger's group name
+  const char* vector;     ///< name of the entries' vector ("spring", "normal")
+  const char* unit;       ///< its SI unit, or nullptr when dimensionless
+  ListPresence presence;  ///< which states carry it
+};
+
+/// Visit the restart lists of `cp` (a Checkpoint, const or not) in canonical
+/// order, f(const RestartList&, vector of entries&, pointer to the entries'
+/// vector member): the one list of them, in the order the state hash reads them.
+template <class State, class F>
+void for_each_restart_list(State& cp, F&& f) {
+  f(RestartList{"pair_springs", "spring", "m", ListPresence::Always}, cp.pair_springs, &PairSpring::spring);
+  f(RestartList{"wall_springs", "spring", "m", ListPresence::Always}, cp.wall_springs, &WallSpring::spring);
+  f(RestartList{"pair_warm", "normal", nullptr, ListPresence::WithWarmStarts}, cp.pair_warm, &PairWarmStart::normal);
+  f(RestartList{"wall_warm", "normal", nullptr, ListPresence::WithWarmStarts}, cp.wall_warm, &WallWarmStart::normal);
+}
+
+/// True for the entry types keyed by two grains (id_a, id_b); the others are keyed by (id, wall).
+template <class Entry>
+constexpr bool kPairEntry = requires(const Entry& e) { e.id_a; };
 
 }  // namespace jamlab::core

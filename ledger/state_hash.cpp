@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdio>
 #include <cstring>
+#include <type_traits>
 
 namespace jamlab::ledger {
 
@@ -42,25 +43,21 @@ void for_each_field(const core::Checkpoint& cp, F&& f) {
     if (!g.carries(field.presence)) return;
     f(field.name, g.size(), [&v](ByteWriter& w, std::size_t k) { w.put(v[k]); });
   });
-  f("pair_springs", cp.pair_springs.size(), [&](ByteWriter& w, std::size_t k) {
-    const auto& s = cp.pair_springs[k];
-    w.put(s.id_a); w.put(s.id_b); w.put_vec3(s.spring);
-  });
-  f("wall_springs", cp.wall_springs.size(), [&](ByteWriter& w, std::size_t k) {
-    const auto& s = cp.wall_springs[k];
-    w.put(s.id); w.put(s.wall); w.put_vec3(s.spring);
-  });
-  if (!cp.pair_warm.empty() || !cp.wall_warm.empty()) {
+  core::for_each_restart_list(cp, [&](const core::RestartList& list, const auto& v, auto vector) {
     // Warm starts exist only with non-spherical grains; sphere states hash as before.
-    f("pair_warm", cp.pair_warm.size(), [&](ByteWriter& w, std::size_t k) {
-      const auto& s = cp.pair_warm[k];
-      w.put(s.id_a); w.put(s.id_b); w.put_vec3(s.normal);
+    if (!cp.carries(list.presence)) return;
+    f(list.name, v.size(), [&v, vector](ByteWriter& w, std::size_t k) {
+      const auto& e = v[k];
+      if constexpr (core::kPairEntry<std::decay_t<decltype(e)>>) {
+        w.put(e.id_a);
+        w.put(e.id_b);
+      } else {
+        w.put(e.id);
+        w.put(e.wall);
+      }
+      w.put(e.*vector);
     });
-    f("wall_warm", cp.wall_warm.size(), [&](ByteWriter& w, std::size_t k) {
-      const auto& s = cp.wall_warm[k];
-      w.put(s.id); w.put(s.wall); w.put_vec3(s.normal);
-    });
-  }
+  });
   f("step", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.step); });
   f("time", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.time); });
   f("dt", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.dt); });
@@ -107,7 +104,10 @@ std::string first_difference(const core::Checkpoint& a, const core::Checkpoint& 
       if (ea[k] != eb[k]) {
         std::string who;
         const std::string& name = fa[f].first;
-        const bool entries = name == "pair_springs" || name == "wall_springs" || name == "pair_warm" || name == "wall_warm";
+        bool entries = false;
+        core::for_each_restart_list(a, [&](const core::RestartList& list, const auto&, auto) {
+          entries = entries || name == list.name;
+        });
         const bool scalar = name == "step" || name == "time" || name == "dt" || name == "next_id";
         if (entries) who = " entry " + std::to_string(k);
         else if (!scalar && k < a.grains.id.size()) who = " of grain " + std::to_string(a.grains.id[k]);

@@ -267,54 +267,34 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
         if (place_of(field).element == nullptr && g.carries(field.presence))
           h5::write_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n));
       });
-      const hsize_t m = cp.pair_springs.size();
-      std::vector<std::uint64_t> ids(2 * m);
-      std::vector<core::Vec3> spr(m);
-      for (hsize_t i = 0; i < m; ++i) {
-        ids[2 * i] = cp.pair_springs[i].id_a;
-        ids[2 * i + 1] = cp.pair_springs[i].id_b;
-        spr[i] = cp.pair_springs[i].spring;
-      }
-      h5::Handle ps = h5::create_group(r.get(), "pair_springs");
-      h5::write_array(ps.get(), "ids", Type::U64, ids.data(), {m, 2});
-      h5::write_array(ps.get(), "spring", Type::F64, spr.data(), {m, 3});
-      const hsize_t w = cp.wall_springs.size();
-      std::vector<std::uint64_t> wid(w);
-      std::vector<std::uint32_t> wall(w);
-      std::vector<core::Vec3> wspr(w);
-      for (hsize_t i = 0; i < w; ++i) {
-        wid[i] = cp.wall_springs[i].id;
-        wall[i] = cp.wall_springs[i].wall;
-        wspr[i] = cp.wall_springs[i].spring;
-      }
-      h5::Handle ws = h5::create_group(r.get(), "wall_springs");
-      h5::write_array(ws.get(), "id", Type::U64, wid.data(), {w});
-      h5::write_array(ws.get(), "wall", Type::U32, wall.data(), {w});
-      h5::write_array(ws.get(), "spring", Type::F64, wspr.data(), {w, 3});
-      // Narrow-phase warm starts: only states with non-spherical grains have them.
-      if (!cp.pair_warm.empty() || !cp.wall_warm.empty()) {
-        const hsize_t pm = cp.pair_warm.size(), wm = cp.wall_warm.size();
-        std::vector<std::uint64_t> pid(2 * pm), wgid(wm);
-        std::vector<std::uint32_t> wwall(wm);
-        std::vector<core::Vec3> pn(pm), wn(wm);
-        for (hsize_t i = 0; i < pm; ++i) {
-          pid[2 * i] = cp.pair_warm[i].id_a;
-          pid[2 * i + 1] = cp.pair_warm[i].id_b;
-          pn[i] = cp.pair_warm[i].normal;
+      // The contact lists: a group each, with the key columns (ids (M, 2), or
+      // id (W) and wall (W)) and the vector column (M, 3).
+      core::for_each_restart_list(cp, [&](const core::RestartList& list, const auto& v, auto vector) {
+        using E = typename std::decay_t<decltype(v)>::value_type;
+        if (!cp.carries(list.presence)) return;
+        const hsize_t m = v.size();
+        std::vector<core::Vec3> vec(m);
+        for (hsize_t i = 0; i < m; ++i) vec[i] = v[i].*vector;
+        h5::Handle lg = h5::create_group(r.get(), list.name);
+        if constexpr (core::kPairEntry<E>) {
+          std::vector<std::uint64_t> ids(2 * m);
+          for (hsize_t i = 0; i < m; ++i) {
+            ids[2 * i] = v[i].id_a;
+            ids[2 * i + 1] = v[i].id_b;
+          }
+          h5::write_array(lg.get(), "ids", Type::U64, ids.data(), {m, 2});
+        } else {
+          std::vector<std::uint64_t> id(m);
+          std::vector<std::uint32_t> wall(m);
+          for (hsize_t i = 0; i < m; ++i) {
+            id[i] = v[i].id;
+            wall[i] = v[i].wall;
+          }
+          h5::write_array(lg.get(), "id", Type::U64, id.data(), {m});
+          h5::write_array(lg.get(), "wall", Type::U32, wall.data(), {m});
         }
-        for (hsize_t i = 0; i < wm; ++i) {
-          wgid[i] = cp.wall_warm[i].id;
-          wwall[i] = cp.wall_warm[i].wall;
-          wn[i] = cp.wall_warm[i].normal;
-        }
-        h5::Handle pw = h5::create_group(r.get(), "pair_warm");
-        h5::write_array(pw.get(), "ids", Type::U64, pid.data(), {pm, 2});
-        h5::write_array(pw.get(), "normal", Type::F64, pn.data(), {pm, 3});
-        h5::Handle ww = h5::create_group(r.get(), "wall_warm");
-        h5::write_array(ww.get(), "id", Type::U64, wgid.data(), {wm});
-        h5::write_array(ww.get(), "wall", Type::U32, wwall.data(), {wm});
-        h5::write_array(ww.get(), "normal", Type::F64, wn.data(), {wm, 3});
-      }
+        h5::write_array(lg.get(), list.vector, Type::F64, vec.data(), {m, 3});
+      });
     }
 
     write_record(f.get(), rec);
@@ -437,49 +417,38 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
         h5::read_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n), ro + "/" + field.name);
     });
 
-    const auto pdims = h5::dataset_dims(r.get(), "pair_springs/ids", ro + "/pair_springs/ids");
-    if (pdims.size() != 2 || pdims[1] != 2) throw h5::Failure(ro + "/pair_springs/ids", "shape must be (M, 2)");
-    const hsize_t m = pdims[0];
-    std::vector<std::uint64_t> ids(2 * m);
-    std::vector<core::Vec3> spr(m);
-    h5::read_array(r.get(), "pair_springs/ids", Type::U64, ids.data(), {m, 2}, ro + "/pair_springs/ids");
-    h5::read_array(r.get(), "pair_springs/spring", Type::F64, spr.data(), {m, 3}, ro + "/pair_springs/spring");
-    cp.pair_springs.resize(m);
-    for (hsize_t i = 0; i < m; ++i) cp.pair_springs[i] = {ids[2 * i], ids[2 * i + 1], spr[i]};
-
-    const auto wdims = h5::dataset_dims(r.get(), "wall_springs/id", ro + "/wall_springs/id");
-    if (wdims.size() != 1) throw h5::Failure(ro + "/wall_springs/id", "shape must be (W,)");
-    const hsize_t w = wdims[0];
-    std::vector<std::uint64_t> wid(w);
-    std::vector<std::uint32_t> wall(w);
-    std::vector<core::Vec3> wspr(w);
-    h5::read_array(r.get(), "wall_springs/id", Type::U64, wid.data(), {w}, ro + "/wall_springs/id");
-    h5::read_array(r.get(), "wall_springs/wall", Type::U32, wall.data(), {w}, ro + "/wall_springs/wall");
-    h5::read_array(r.get(), "wall_springs/spring", Type::F64, wspr.data(), {w, 3}, ro + "/wall_springs/spring");
-    cp.wall_springs.resize(w);
-    for (hsize_t i = 0; i < w; ++i) cp.wall_springs[i] = {wid[i], wall[i], wspr[i]};
-    if (h5::exists(r.get(), "pair_warm")) {
-      const auto pd = h5::dataset_dims(r.get(), "pair_warm/ids", ro + "/pair_warm/ids");
-      if (pd.size() != 2 || pd[1] != 2) throw h5::Failure(ro + "/pair_warm/ids", "shape must be (M, 2)");
-      const hsize_t pm = pd[0];
-      std::vector<std::uint64_t> pid(2 * pm);
-      std::vector<core::Vec3> pn(pm);
-      h5::read_array(r.get(), "pair_warm/ids", Type::U64, pid.data(), {pm, 2}, ro + "/pair_warm/ids");
-      h5::read_array(r.get(), "pair_warm/normal", Type::F64, pn.data(), {pm, 3}, ro + "/pair_warm/normal");
-      cp.pair_warm.resize(pm);
-      for (hsize_t i = 0; i < pm; ++i) cp.pair_warm[i] = {pid[2 * i], pid[2 * i + 1], pn[i]};
-      const auto wd = h5::dataset_dims(r.get(), "wall_warm/id", ro + "/wall_warm/id");
-      if (wd.size() != 1) throw h5::Failure(ro + "/wall_warm/id", "shape must be (W,)");
-      const hsize_t wm = wd[0];
-      std::vector<std::uint64_t> wgid(wm);
-      std::vector<std::uint32_t> wwall(wm);
-      std::vector<core::Vec3> wn(wm);
-      h5::read_array(r.get(), "wall_warm/id", Type::U64, wgid.data(), {wm}, ro + "/wall_warm/id");
-      h5::read_array(r.get(), "wall_warm/wall", Type::U32, wwall.data(), {wm}, ro + "/wall_warm/wall");
-      h5::read_array(r.get(), "wall_warm/normal", Type::F64, wn.data(), {wm, 3}, ro + "/wall_warm/normal");
-      cp.wall_warm.resize(wm);
-      for (hsize_t i = 0; i < wm; ++i) cp.wall_warm[i] = {wgid[i], wwall[i], wn[i]};
-    }
+    core::for_each_restart_list(cp, [&](const core::RestartList& list, auto& v, auto vector) {
+      using E = typename std::decay_t<decltype(v)>::value_type;
+      if (list.presence != core::ListPresence::Always && !h5::exists(r.get(), list.name)) return;
+      const std::string lo = ro + "/" + list.name;
+      const std::string key = std::string(list.name) + (core::kPairEntry<E> ? "/ids" : "/id");
+      const auto dims = h5::dataset_dims(r.get(), key, ro + "/" + key);
+      if (core::kPairEntry<E> ? (dims.size() != 2 || dims[1] != 2) : dims.size() != 1)
+        throw h5::Failure(ro + "/" + key, core::kPairEntry<E> ? "shape must be (M, 2)" : "shape must be (W,)");
+      const hsize_t m = dims[0];
+      v.resize(m);
+      std::vector<core::Vec3> vec(m);
+      if constexpr (core::kPairEntry<E>) {
+        std::vector<std::uint64_t> ids(2 * m);
+        h5::read_array(r.get(), key, Type::U64, ids.data(), {m, 2}, ro + "/" + key);
+        for (hsize_t i = 0; i < m; ++i) {
+          v[i].id_a = ids[2 * i];
+          v[i].id_b = ids[2 * i + 1];
+        }
+      } else {
+        std::vector<std::uint64_t> id(m);
+        std::vector<std::uint32_t> wall(m);
+        h5::read_array(r.get(), key, Type::U64, id.data(), {m}, ro + "/" + key);
+        h5::read_array(r.get(), std::string(list.name) + "/wall", Type::U32, wall.data(), {m}, lo + "/wall");
+        for (hsize_t i = 0; i < m; ++i) {
+          v[i].id = id[i];
+          v[i].wall = wall[i];
+        }
+      }
+      const std::string vname = std::string(list.name) + "/" + list.vector;
+      h5::read_array(r.get(), vname, Type::F64, vec.data(), {m, 3}, ro + "/" + vname);
+      for (hsize_t i = 0; i < m; ++i) v[i].*vector = vec[i];
+    });
   } catch (const h5::Failure& e) {
     rethrow(e, display);
   }
