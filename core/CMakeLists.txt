@@ -2,12 +2,16 @@
 add_library(jamlab_core
   contact_law.cpp
   engine.cpp
+  engine_measures.cpp
   error.cpp
   force_kernel.cpp
   grain_state.cpp
   narrow_phase.cpp
+  neighbour_list.cpp
   rigid_body.cpp
   rng.cpp
+  shaped_contacts.cpp
+  sphere_contacts.cpp
   superellipsoid.cpp
   spheroid_drag.cpp
 )

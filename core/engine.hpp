@@ -127,14 +127,9 @@ class Engine {
   std::int64_t step_ = 0;
   double time_ = 0;
   GrainId next_id_ = 0;
-  // Derived per-grain constants and scratch, not part of the checkpoint.
+  // Derived per-grain constants, not part of the checkpoint (the kernel owns
+  // its own: shape flags, wall damping, drag, and the evaluation velocities).
   std::vector<double> inv_mass_, inv_inertia_;
-  /// Velocities and angular velocities at the evaluation time, v(t+dt/2) +
-  /// (dt/2) a(t), written by the drift pass of step() for the force kernel's
-  /// dashpots (scratch: a function of the state, never saved).
-  std::vector<Vec3> v_eval_, w_eval_;
-  std::vector<std::uint8_t> shaped_;  ///< 1 for a non-spherical grain
-  bool any_shaped_ = false;           ///< some grain is non-spherical
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;

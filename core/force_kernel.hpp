@@ -1,7 +1,11 @@
 #pragma once
 /// \file force_kernel.hpp
-/// Neighbour list, contact history and force evaluation for spheres
-/// (internal to core; `Engine` is the public face).
+/// Neighbour list, contact history and force evaluation (internal to core;
+/// `Engine` is the public face). One evaluation is a list of stages, each in
+/// the file of its job: the velocities at the evaluation time, then either
+/// the one-thread sphere scatter, or a pair pass and a per-grain gather, for
+/// spheres (sphere_contacts.cpp) or scenes with non-spherical grains
+/// (shaped_contacts.cpp). The Verlet list is neighbour_list.cpp.
 #include <cstdint>
 #include <vector>
 
@@ -150,7 +154,7 @@ struct VelocityPredictor {
   return d;
 }
 
-/// Raw pointers and constants of one sphere pair pass (force_kernel.cpp),
+/// Raw pointers and constants of one sphere pair pass (sphere_contacts.hpp),
 /// copied into a local by each thread. Why not read them through the kernel
 /// and its vectors: a store to a flag byte may alias anything, so the
 /// compiler would reload every vector's data pointer and every law constant
@@ -183,7 +187,7 @@ struct SpherePairView {
 };
 
 /// Raw pointers and constants of the per-grain pass for spheres: body force,
-/// drag and wall contacts of one grain (force_kernel.cpp), copied into a local
+/// drag and wall contacts of one grain (sphere_contacts.hpp), copied into a local
 /// by each thread for the reason given at SpherePairView.
 struct SphereGrainView {
   const Vec3* pos = nullptr;          ///< positions
@@ -229,8 +233,9 @@ struct GrainSum {
 /// Evaluates all forces of a scene on a GrainState.
 class ForceKernel {
  public:
-  /// Prepare for a scene; `skin` is the Verlet skin [m], `dt` the time step
-  /// (the contact corrections calibrate C_n to it).
+  /// Prepare for a scene, which must outlive the kernel (the engine's own);
+  /// `skin` is the Verlet skin [m], `dt` the time step (the contact
+  /// corrections calibrate C_n to it).
   ForceKernel(const Scene& scene, double skin, double dt);
 
   /// Rebuild the list now (sizing the wall rows for the grain count);
@@ -277,6 +282,8 @@ class ForceKernel {
   std::int64_t builds() const { return builds_; }
   /// True when some grain is non-spherical (the narrow phase is in use).
   bool shaped() const { return any_shaped_; }
+  /// Per grain 1 for a non-spherical one (current after rebuild()); null when every grain is a sphere.
+  const std::uint8_t* shaped_flags() const { return any_shaped_ ? shaped_.data() : nullptr; }
   /// Narrow-phase outcome counts since construction (summed over threads in thread order).
   const NarrowPhaseCounters& narrow_phase_counters() const { return counters_; }
   /// Contacts whose narrow phase failed since the last clear (order may vary with threads; at most 64 kept).
@@ -289,6 +296,10 @@ class ForceKernel {
 
   PairList pairs;        ///< grain–grain list and history
   WallContacts walls;    ///< grain–wall history
+  /// Velocities and angular velocities at the evaluation time (scratch, a
+  /// function of the state): Engine::step's drift pass writes them for the
+  /// dashpots; compute() fills them itself when the predictor brings none.
+  std::vector<Vec3> v_eval, w_eval;
 
  private:
   /// Result of one grain–grain evaluation.
@@ -306,12 +317,31 @@ class ForceKernel {
   double shaped_wall_forces(const GrainState& s, const Vec3& v_eval, const Vec3& w_eval, double dt, bool update,
                             std::size_t k, Vec3& f, Vec3& tq, NarrowPhaseCounters& counters);
   void note_failure(const NarrowPhaseFailure& f);
+  // The stages of compute(); each returns the largest overlap it met.
+  /// pred with its velocities at the evaluation time as arrays (the caller's, the state's, or v_eval/w_eval).
+  VelocityPredictor evaluation_velocities(const VelocityPredictor& pred, std::size_t n, bool par);
+  /// Empty the per-thread event lists, one list per thread of this compute().
+  void clear_impulses(bool par);
+  /// Spheres on one thread: body forces, then each pair added to its grains
+  /// as it is evaluated (ascending pair index, the gather's order), then the walls.
+  double sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update);
+  /// Pass 1 for spheres: every pair into its own slots; `touching` counts the touching pairs.
+  double sphere_pairs(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
+                      std::int64_t& touching);
+  /// Pass 2 for spheres: each grain sums body force, its pairs in ascending
+  /// pair index (open ones skipped when `sparse`) and its walls.
+  double sphere_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par, bool sparse);
+  /// Pass 1 with non-spherical grains: narrow phase for pairs with a shaped member, the sphere kernel otherwise.
+  double shaped_pairs(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
+                      std::int64_t& touching);
+  /// Pass 2 with non-spherical grains: body force and drag, touching pairs, walls.
+  double shaped_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par);
   SpherePairView sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
                                   bool update);
   SphereGrainView sphere_grain_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
                                     bool update);
 
-  Scene scene_;
+  const Scene& scene_;  ///< the engine's scene
   LawConstants law_;
   LawConstants wall_law_;  ///< law_ with the walls' μ (ContactLaw::wall_friction)
   double skin_;
@@ -331,8 +361,6 @@ class ForceKernel {
   std::vector<NarrowPhaseCounters> thread_counters_;
   NarrowPhaseCounters counters_;
   std::vector<NarrowPhaseFailure> failures_;
-  std::vector<Vec3> v_eval_;                   ///< predicted v per grain, when the caller gives none
-  std::vector<Vec3> w_eval_;                   ///< predicted ω per grain, when the caller gives none
   // Contact corrections (Integration::contact_corrections): the calibrated
   // C_n always; the events on for this compute() when time passes (a step,
   // not a pure evaluation). Events are rare, so each thread lists its own, in
