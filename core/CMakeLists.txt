@@ -1,10 +1,17 @@
 # core/: the DEM engine. Depends on Eigen, OpenMP and Random123 only.
 add_library(jamlab_core
+  contact_law.cpp
   engine.cpp
+  engine_measures.cpp
+  error.cpp
   force_kernel.cpp
+  grain_state.cpp
   narrow_phase.cpp
+  neighbour_list.cpp
   rigid_body.cpp
   rng.cpp
+  shaped_contacts.cpp
+  sphere_contacts.cpp
   superellipsoid.cpp
   spheroid_drag.cpp
 )

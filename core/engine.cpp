@@ -6,9 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
-#include <tuple>
-
-#include <Eigen/Dense>
 
 #include "core/contact_law.hpp"
 #include "core/force_kernel.hpp"
@@ -41,84 +38,6 @@ class ThreadScope {
 };
 }  // namespace
 
-double damping_ratio(double e) {
-  if (e >= 1.0) return 0.0;
-  const double l = std::log(e);
-  return -l / std::sqrt(kPi * kPi + l * l);
-}
-
-double critical_step(double omega, double zeta) {
-  // The engine's update for one linear spring-dashpot mode x'' = -ω² x - 2ζω x',
-  // with a the acceleration from the last force evaluation and the dashpot fed
-  // the predicted velocity v + a dt:
-  //   x' = x + dt v + dt²/2 a,   a' = -ω² x' - 2ζω (v + dt a),   v' = v + dt/2 (a + a').
-  // It is stable while the spectral radius of this 3×3 map is <= 1. (The
-  // textbook central-difference bound (2/ω)(sqrt(1+ζ²) - ζ) overstates it:
-  // the predicted velocity is less stable than the half-step one.)
-  if (!(omega > 0.0)) return std::numeric_limits<double>::infinity();
-  // In units where ω = 1 (dt scales as 1/ω): keeps the matrix well scaled.
-  auto radius = [&](double dt) {
-    constexpr double omega = 1.0;
-    const double h = 0.5 * dt;
-    Eigen::Matrix3d m;
-    const Eigen::RowVector3d xr(1.0, dt, dt * h);
-    const Eigen::RowVector3d ar = -omega * omega * xr - 2.0 * zeta * omega * Eigen::RowVector3d(0.0, 1.0, dt);
-    m.row(0) = xr;
-    m.row(2) = ar;
-    m.row(1) = Eigen::RowVector3d(0.0, 1.0, h) + h * ar;
-    return m.eigenvalues().cwiseAbs().maxCoeff();
-  };
-  // Scan up from zero in steps of 1% of 2/ω (the undamped bound), then bisect
-  // the first unstable interval; 1e-9 absorbs the eigen-solver's round-off
-  // (undamped modes sit exactly on the unit circle).
-  const double top = 2.0;
-  double lo = 0.0, hi = top;
-  for (int k = 1; k <= 100; ++k) {
-    const double dt = top * k / 100.0;
-    if (radius(dt) > 1.0 + 1e-9) { hi = dt; break; }
-    lo = dt;
-  }
-  for (int it = 0; it < 60; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (radius(mid) > 1.0 + 1e-9 ? hi : lo) = mid;
-  }
-  return lo / omega;
-}
-
-ContactTimes contact_times(const ContactLaw& law, double mstar, double radius, bool contact_corrections) {
-  (void)radius;
-  ContactTimes t;
-  t.damping_ratio = damping_ratio(law.restitution);
-  t.normal_damping = 2.0 * t.damping_ratio * std::sqrt(mstar * law.kn);
-  const double w0 = std::sqrt(law.kn / mstar);
-  const double h = t.normal_damping / (2.0 * mstar);
-  t.contact_time = kPi / std::sqrt(w0 * w0 - h * h);
-  // Tangential mode of two spheres (or a sphere and a wall): the spring k_t
-  // acts on the effective mass 1/m_t = 1/m* + Σ R²/I, which for solid spheres
-  // is m* / 3.5, and its dashpot C_t = (C_t/C_n) C_n gives the damping ratio
-  // ζ_t = (C_t/C_n) ζ / sqrt((k_t/k_n) / 3.5) (1.75 ζ with the defaults).
-  // Only a contact's own modes are counted; several contacts on one grain
-  // stiffen it further, hence the default dt = t_c / 50, far below the limit.
-  constexpr double inertia_factor = 3.5;  // m* / m_t for solid spheres
-  // The limit falls as ζ grows. The contact corrections' calibration lowers
-  // C_n for e above ~0.03 (the plain limit is then conservative) and raises
-  // it below; its largest factor for τ <= kCorrectionMaxTau is at that τ.
-  const double zeta = contact_corrections
-                          ? t.damping_ratio * std::max(1.0, damping_calibration(t.damping_ratio, kCorrectionMaxTau))
-                          : t.damping_ratio;
-  double limit = critical_step(w0, zeta);
-  if (law.kt_over_kn > 0.0) {
-    const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
-    const double zeta_t = law.ct_over_cn * zeta / std::sqrt(law.kt_over_kn / inertia_factor);
-    limit = std::min(limit, critical_step(wt, zeta_t));
-  }
-  // 1% below the spectral boundary: right at it the step map is neutrally
-  // stable and Verlet's energy oscillation is large enough to trip the
-  // blow-up detector's energy check.
-  t.stability_limit = 0.99 * limit;
-  return t;
-}
-
 Wall Wall::plane(Vec3 p, Vec3 n, std::string name) {
   Wall w;
   w.kind = Kind::Plane;
@@ -136,31 +55,6 @@ Wall Wall::cylinder(double r, double cx, double cy) {
   w.radius = r;
   w.name = "cylinder";
   return w;
-}
-
-void GrainState::erase(std::size_t i) {
-  auto drop = [i](auto& v) { v.erase(v.begin() + static_cast<std::ptrdiff_t>(i)); };
-  drop(id); drop(position); drop(velocity); drop(angular_velocity); drop(orientation);
-  drop(force); drop(torque); drop(radius); drop(mass); drop(inertia); drop(density);
-  drop(image_x); drop(image_y);
-  if (has_shapes()) { drop(semi_axes); drop(exponent); drop(principal_inertia); }
-}
-
-void GrainState::fill_sphere_shapes() {
-  const std::size_t n = size();
-  semi_axes.resize(n);
-  exponent.assign(n, 2.0);
-  principal_inertia.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    semi_axes[k] = {radius[k], radius[k], radius[k]};
-    principal_inertia[k] = {inertia[k], inertia[k], inertia[k]};
-  }
-}
-
-void GrainState::reserve(std::size_t n) {
-  id.reserve(n); position.reserve(n); velocity.reserve(n); angular_velocity.reserve(n);
-  orientation.reserve(n); force.reserve(n); torque.reserve(n); radius.reserve(n);
-  mass.reserve(n); inertia.reserve(n); density.reserve(n); image_x.reserve(n); image_y.reserve(n);
 }
 
 namespace {
@@ -210,38 +104,32 @@ void push_grain(GrainState& s, const GrainSpec& g, GrainId id) {
     axes = {radius, radius, radius};
     moments = {inertia_scalar, inertia_scalar, inertia_scalar};
   }
-  s.id.push_back(id);
-  s.position.push_back(g.position);
-  s.velocity.push_back(g.velocity);
-  s.angular_velocity.push_back(g.angular_velocity);
-  s.orientation.push_back(q);
-  s.force.push_back(Vec3{});
-  s.torque.push_back(Vec3{});
-  s.radius.push_back(radius);
-  s.mass.push_back(m);
-  s.inertia.push_back(inertia_scalar);
-  s.density.push_back(g.density);
-  s.image_x.push_back(0);
-  s.image_y.push_back(0);
-  // (has_shapes() is still false after fill_sphere_shapes() on an empty state.)
-  if (g.shaped() || s.has_shapes()) {
-    s.semi_axes.push_back(axes);
-    s.exponent.push_back(exponent);
-    s.principal_inertia.push_back(moments);
+  // Every array grows by one (zero-initialised: forces, torques, image counts), then the new slot is filled.
+  const bool shapes = g.shaped() || s.has_shapes();
+  for_each_grain_array(s, [&](const GrainField& f, auto& v) {
+    if (f.presence == Presence::Always || shapes) v.emplace_back();
+  });
+  const std::size_t k = s.size() - 1;
+  s.id[k] = id;
+  s.position[k] = g.position;
+  s.velocity[k] = g.velocity;
+  s.angular_velocity[k] = g.angular_velocity;
+  s.orientation[k] = q;
+  s.radius[k] = radius;
+  s.mass[k] = m;
+  s.inertia[k] = inertia_scalar;
+  s.density[k] = g.density;
+  if (shapes) {
+    s.semi_axes[k] = axes;
+    s.exponent[k] = exponent;
+    s.principal_inertia[k] = moments;
   }
 }
 }  // namespace
 
 namespace {
-/// ½ ω·L of grain k: ½ I ω² for a sphere, ½ ω·(I_lab ω) for a shaped grain.
-double rotational_energy(const GrainState& s, std::size_t k) {
-  if (s.spherical(k)) return 0.5 * s.inertia[k] * norm2(s.angular_velocity[k]);
-  const Vec3& w = s.angular_velocity[k];
-  return 0.5 * dot(w, angular_momentum_lab(s.orientation[k], w, s.principal_inertia[k]));
-}
-
 /// Gravity with its zero components as +0.0 (a -0.0 would start force sums
-/// at -0.0, which the branch-free gather of force_kernel.cpp relies on not happening).
+/// at -0.0, which the branch-free gather of sphere_contacts.hpp relies on not happening).
 Scene normalised(Scene sc) {
   sc.gravity = sc.gravity + Vec3{0.0, 0.0, 0.0};
   return sc;
@@ -411,13 +299,6 @@ std::vector<ContactFailure> Engine::take_narrow_phase_failures() {
   return out;
 }
 
-void canonicalise(std::vector<ContactFailure>& failures) {
-  auto key = [](const ContactFailure& c) { return std::tuple(c.a, c.with_wall, c.b, c.wall); };
-  std::sort(failures.begin(), failures.end(),
-            [&](const ContactFailure& x, const ContactFailure& y) { return key(x) < key(y); });
-  failures.erase(std::unique(failures.begin(), failures.end()), failures.end());
-}
-
 Vec3 Engine::effective_gravity(double rho) const {
   const double f = scene_.fluid.density > 0.0 ? 1.0 - scene_.fluid.density / rho : 1.0;
   return f * scene_.gravity;
@@ -435,15 +316,11 @@ void Engine::refresh_derived() {
   const std::size_t n = state_.size();
   inv_mass_.resize(n);
   inv_inertia_.resize(n);
-  v_eval_.resize(n);
-  w_eval_.resize(n);
-  shaped_.assign(n, 0);
-  any_shaped_ = false;
+  kernel_->v_eval.resize(n);
+  kernel_->w_eval.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     inv_mass_[k] = 1.0 / state_.mass[k];
     inv_inertia_[k] = 1.0 / state_.inertia[k];
-    shaped_[k] = state_.spherical(k) ? 0 : 1;
-    any_shaped_ = any_shaped_ || shaped_[k];
   }
 }
 
@@ -527,13 +404,13 @@ void Engine::step(std::int64_t nsteps) {
   const std::int64_t check = scene_.integration.blowup_check_interval;
   const bool corrections = scene_.integration.contact_corrections;
   const bool par = n >= scene_.parallel_min_grains;
-  const std::uint8_t* const shaped = any_shaped_ ? shaped_.data() : nullptr;
+  const std::uint8_t* const shaped = kern.shaped_flags();
   StepView view;
   view.pos = s.position.data();
   view.vel = s.velocity.data();
   view.omg = s.angular_velocity.data();
-  view.ve = v_eval_.data();
-  view.we = w_eval_.data();
+  view.ve = kern.v_eval.data();
+  view.we = kern.w_eval.data();
   view.ori = s.orientation.data();
   view.image_x = s.image_x.data();
   view.image_y = s.image_y.data();
@@ -704,138 +581,6 @@ void Engine::remove_grain(GrainId id) {
   // F(t) without the removed grain, at the same instant (no spring increment).
   kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
-}
-
-EngineDiagnostics Engine::diagnostics() const {
-  EngineDiagnostics d;
-  const GrainState& s = state_;
-  const std::size_t n = s.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    d.kinetic_energy += 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
-    d.potential_energy -= s.mass[k] * dot(effective_gravity(s.density[k]), s.position[k]);
-  }
-  const double kn = scene_.law.kn, kt = scene_.law.kn * scene_.law.kt_over_kn;
-  const auto& pl = kernel_->pairs;
-  for (std::size_t p = 0; p < pl.size(); ++p) {
-    if (!(pl.flags[p] & kTouching)) continue;
-    ++d.contacts;
-    d.elastic_energy += 0.5 * kn * pl.overlap[p] * pl.overlap[p] + 0.5 * kt * norm2(pl.spring[p]);
-  }
-  const auto& wc = kernel_->walls;
-  for (std::size_t q = 0; q < wc.flags.size(); ++q) {
-    if (!(wc.flags[q] & kTouching)) continue;
-    ++d.contacts;
-    ++d.wall_contacts;
-    d.elastic_energy += 0.5 * kn * wc.overlap[q] * wc.overlap[q] + 0.5 * kt * norm2(wc.spring[q]);
-  }
-  d.neighbour_pairs = static_cast<std::int64_t>(pl.size());
-  d.list_builds = kernel_->builds();
-  d.max_overlap_fraction = kernel_->max_overlap_fraction();
-  return d;
-}
-
-std::vector<ContactRecord> Engine::contacts() const {
-  std::vector<ContactRecord> out;
-  const auto& pl = kernel_->pairs;
-  for (std::size_t p = 0; p < pl.size(); ++p) {
-    if (!(pl.flags[p] & kTouching)) continue;
-    ContactRecord c;
-    c.i = pl.i[p];
-    c.j = pl.j[p];
-    c.overlap = pl.overlap[p];
-    if (state_.spherical(pl.i[p]) && state_.spherical(pl.j[p])) {
-      const Vec3 d = kernel_->min_image(state_.position[pl.j[p]] - state_.position[pl.i[p]]);
-      c.normal = d / norm(d);
-    } else {
-      c.normal = pl.normal[p];  // the narrow phase's common normal, not the centre line
-    }
-    c.force = pl.force[p];
-    c.sliding = pl.flags[p] & kSliding;
-    out.push_back(c);
-  }
-  const auto& wc = kernel_->walls;
-  const std::size_t n = state_.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-      const std::size_t slot = w * n + k;
-      if (!(wc.flags[slot] & kTouching)) continue;
-      ContactRecord c;
-      c.i = k;
-      c.j = -1;
-      c.wall = static_cast<std::uint32_t>(w);
-      c.overlap = wc.overlap[slot];
-      c.normal = wc.normal[slot];
-      c.force = wc.force[slot];
-      c.sliding = wc.flags[slot] & kSliding;
-      out.push_back(c);
-    }
-  }
-  return out;
-}
-
-StabilityCertificate Engine::stability(const StabilityThresholds& t) const {
-  StabilityCertificate c;
-  const GrainState& s = state_;
-  const std::size_t n = s.size();
-  c.grains = static_cast<std::int64_t>(n);
-  if (n == 0) return c;
-  // Force-bearing contacts per grain, and contact-force statistics.
-  std::vector<std::int32_t> z(n, 0);
-  double fc = 0;
-  std::int64_t nc = 0, nslide = 0;
-  const auto& pl = kernel_->pairs;
-  for (std::size_t p = 0; p < pl.size(); ++p) {
-    if (!(pl.flags[p] & kTouching)) continue;
-    ++nc;
-    ++z[pl.i[p]];
-    ++z[pl.j[p]];
-    fc += norm(pl.force[p]);
-    if (pl.flags[p] & kSliding) ++nslide;
-  }
-  const auto& wc = kernel_->walls;
-  for (std::size_t q = 0; q < wc.flags.size(); ++q) {
-    if (!(wc.flags[q] & kTouching)) continue;
-    ++nc;
-    ++z[q % n];
-    fc += norm(wc.force[q]);
-    if (wc.flags[q] & kSliding) ++nslide;
-  }
-  double ke_all = 0, ke_con = 0, fnet = 0, tnet = 0, rsum = 0;
-  std::int64_t ncon = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    double g = norm(effective_gravity(s.density[k]));
-    if (!(g > 0.0)) g = 9.81;  // zero gravity: use standard g as the scale
-    const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
-    const double ratio = e / (s.mass[k] * g * s.radius[k]);
-    ke_all += ratio;
-    const double f = norm(s.force[k]);
-    if (z[k] >= t.constrained_contacts) {
-      ke_con += ratio;
-      ++ncon;
-      c.max_force_ratio = std::max(c.max_force_ratio, f / (s.mass[k] * g));
-    } else {
-      ++c.free_grains;
-      c.free_kinetic_ratio = std::max(c.free_kinetic_ratio, ratio);
-      c.free_force_ratio = std::max(c.free_force_ratio, f / (s.mass[k] * g));
-    }
-    fnet += f;
-    tnet += norm(s.torque[k]);
-    rsum += s.radius[k];
-  }
-  const double dn = static_cast<double>(n);
-  c.contacts = nc;
-  c.kinetic_ratio = ncon > 0 ? ke_con / static_cast<double>(ncon) : ke_all / dn;
-  if (nc == 0) {
-    c.unbalanced_force = c.unbalanced_torque = std::numeric_limits<double>::infinity();
-    c.sliding_fraction = 0;
-  } else {
-    const double mean_fc = fc / static_cast<double>(nc);
-    c.unbalanced_force = (fnet / dn) / mean_fc;
-    c.unbalanced_torque = (tnet / dn) / (mean_fc * rsum / dn);
-    c.sliding_fraction = static_cast<double>(nslide) / static_cast<double>(nc);
-  }
-  c.passed = c.check(t);
-  return c;
 }
 
 Checkpoint Engine::checkpoint() const {

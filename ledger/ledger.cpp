@@ -9,7 +9,6 @@
 
 #include <random>
 
-#include "core/engine.hpp"
 #include "ledger/file_seal.hpp"
 #include "ledger/fs_util.hpp"
 #include "ledger/h5_util.hpp"
@@ -54,25 +53,10 @@ void validate_checkpoint(const core::Checkpoint& cp) {
       throw Error(ErrorKind::Usage, std::string("checkpoint field ") + name + " has " + std::to_string(m) +
                                         " entries, id has " + std::to_string(n));
   };
-  same(g.position.size(), "position");
-  same(g.velocity.size(), "velocity");
-  same(g.angular_velocity.size(), "angular_velocity");
-  same(g.orientation.size(), "orientation");
-  same(g.force.size(), "force");
-  same(g.torque.size(), "torque");
-  same(g.radius.size(), "radius");
-  same(g.mass.size(), "mass");
-  same(g.inertia.size(), "inertia");
-  same(g.density.size(), "density");
-  same(g.image_x.size(), "image_x");
-  same(g.image_y.size(), "image_y");
-  if (g.has_shapes()) {
-    same(g.semi_axes.size(), "semi_axes");
-    same(g.exponent.size(), "exponent");
-    same(g.principal_inertia.size(), "principal_inertia");
-  } else if (!g.semi_axes.empty() || !g.principal_inertia.empty()) {
-    throw Error(ErrorKind::Usage, "checkpoint: shape arrays must be all empty or all filled");
-  }
+  core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+    if (g.carries(field.presence)) same(v.size(), field.name);
+    else if (!v.empty()) throw Error(ErrorKind::Usage, "checkpoint: shape arrays must be all empty or all filled");
+  });
 }
 
 StepRecord fill_record(StepRecord rec, const core::Checkpoint& cp, std::int64_t k, const Hash128& parent_hash,
@@ -309,10 +293,6 @@ ReplayStart Ledger::replay_start(std::int64_t k, bool force) const {
   r.parent_state = read_state(k - 1);
   r.parent_record = read_record(k - 1);
   return r;
-}
-
-std::unique_ptr<core::Engine> ReplayStart::engine(const core::Scene& scene) const {
-  return std::make_unique<core::Engine>(scene, parent_state);
 }
 
 std::string Ledger::check_replay(std::int64_t k, const core::Checkpoint& replayed) const {

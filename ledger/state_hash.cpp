@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdio>
 #include <cstring>
+#include <type_traits>
 
 namespace jamlab::ledger {
 
@@ -28,6 +29,8 @@ class ByteWriter {
     out.insert(out.end(), p, p + sizeof(T));
   }
   void put_vec3(const core::Vec3& v) { put(v.x); put(v.y); put(v.z); }
+  void put(const core::Vec3& v) { put_vec3(v); }
+  void put(const core::Quat& q) { put(q.w); put(q.x); put(q.y); put(q.z); }
   std::vector<std::uint8_t> out;
 };
 
@@ -35,47 +38,26 @@ class ByteWriter {
 template <class F>
 void for_each_field(const core::Checkpoint& cp, F&& f) {
   const auto& g = cp.grains;
-  f("id", g.id.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.id[k]); });
-  f("position", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.position[k]); });
-  f("velocity", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.velocity[k]); });
-  f("angular_velocity", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.angular_velocity[k]); });
-  f("orientation", g.size(), [&](ByteWriter& w, std::size_t k) {
-    const auto& q = g.orientation[k];
-    w.put(q.w); w.put(q.x); w.put(q.y); w.put(q.z);
-  });
-  f("force", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.force[k]); });
-  f("torque", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.torque[k]); });
-  f("radius", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.radius[k]); });
-  f("mass", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.mass[k]); });
-  f("inertia", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.inertia[k]); });
-  f("density", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.density[k]); });
-  f("image_x", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.image_x[k]); });
-  f("image_y", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.image_y[k]); });
-  if (g.has_shapes()) {
+  core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
     // Only states with shape arrays hash them, so sphere states keep their hashes.
-    f("semi_axes", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.semi_axes[k]); });
-    f("exponent", g.size(), [&](ByteWriter& w, std::size_t k) { w.put(g.exponent[k]); });
-    f("principal_inertia", g.size(), [&](ByteWriter& w, std::size_t k) { w.put_vec3(g.principal_inertia[k]); });
-  }
-  f("pair_springs", cp.pair_springs.size(), [&](ByteWriter& w, std::size_t k) {
-    const auto& s = cp.pair_springs[k];
-    w.put(s.id_a); w.put(s.id_b); w.put_vec3(s.spring);
+    if (!g.carries(field.presence)) return;
+    f(field.name, g.size(), [&v](ByteWriter& w, std::size_t k) { w.put(v[k]); });
   });
-  f("wall_springs", cp.wall_springs.size(), [&](ByteWriter& w, std::size_t k) {
-    const auto& s = cp.wall_springs[k];
-    w.put(s.id); w.put(s.wall); w.put_vec3(s.spring);
-  });
-  if (!cp.pair_warm.empty() || !cp.wall_warm.empty()) {
+  core::for_each_restart_list(cp, [&](const core::RestartList& list, const auto& v, auto vector) {
     // Warm starts exist only with non-spherical grains; sphere states hash as before.
-    f("pair_warm", cp.pair_warm.size(), [&](ByteWriter& w, std::size_t k) {
-      const auto& s = cp.pair_warm[k];
-      w.put(s.id_a); w.put(s.id_b); w.put_vec3(s.normal);
+    if (!cp.carries(list.presence)) return;
+    f(list.name, v.size(), [&v, vector](ByteWriter& w, std::size_t k) {
+      const auto& e = v[k];
+      if constexpr (core::kPairEntry<std::decay_t<decltype(e)>>) {
+        w.put(e.id_a);
+        w.put(e.id_b);
+      } else {
+        w.put(e.id);
+        w.put(e.wall);
+      }
+      w.put(e.*vector);
     });
-    f("wall_warm", cp.wall_warm.size(), [&](ByteWriter& w, std::size_t k) {
-      const auto& s = cp.wall_warm[k];
-      w.put(s.id); w.put(s.wall); w.put_vec3(s.normal);
-    });
-  }
+  });
   f("step", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.step); });
   f("time", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.time); });
   f("dt", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.dt); });
@@ -122,7 +104,10 @@ std::string first_difference(const core::Checkpoint& a, const core::Checkpoint& 
       if (ea[k] != eb[k]) {
         std::string who;
         const std::string& name = fa[f].first;
-        const bool entries = name == "pair_springs" || name == "wall_springs" || name == "pair_warm" || name == "wall_warm";
+        bool entries = false;
+        core::for_each_restart_list(a, [&](const core::RestartList& list, const auto&, auto) {
+          entries = entries || name == list.name;
+        });
         const bool scalar = name == "step" || name == "time" || name == "dt" || name == "next_id";
         if (entries) who = " entry " + std::to_string(k);
         else if (!scalar && k < a.grains.id.size()) who = " of grain " + std::to_string(a.grains.id[k]);

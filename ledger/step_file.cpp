@@ -1,6 +1,7 @@
 #include "ledger/step_file.hpp"
 
 #include <cstring>
+#include <string_view>
 #include <type_traits>
 
 #include "ledger/file_seal.hpp"
@@ -19,6 +20,49 @@ static_assert(sizeof(core::GrainId) == 8);
 namespace {
 using h5::Type;
 const char* kGrains = "/particles/grains";
+
+/// Where the format keeps a per-grain array of the schema (core::for_each_grain_array):
+/// by default the H5MD element /particles/grains/NAME with the field's unit. The
+/// exceptions are names and places that format 1 fixed.
+struct Place {
+  const char* element = nullptr;  ///< element name; nullptr: the dataset /restart/NAME (no unit attribute)
+  int image_column = -1;          ///< image_x, image_y: column 0, 1 of the element `image` (x, y, 0)
+  bool fill_minus_one = false;    ///< H5MD `id`: -1 declared as fill value
+};
+
+Place place_of(const core::GrainField& f) {
+  const std::string_view n = f.name;
+  if (n == "force" || n == "torque") return {};
+  if (n == "inertia") return {"moment_of_inertia"};
+  if (n == "image_x") return {"image", 0};
+  if (n == "image_y") return {"image", 1};
+  if (n == "id") return {"id", -1, true};
+  return {f.name};
+}
+
+/// The element carrying the shared step and time datasets (H5MD): written first.
+constexpr std::string_view kAnchor = "position";
+
+template <class T>
+inline constexpr bool kUnsupported = false;
+
+/// File type of an array's numbers (ids are H5MD's signed integers; their bits are the uint64's).
+template <class T>
+constexpr Type file_type() {
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, core::Vec3> || std::is_same_v<T, core::Quat>)
+    return Type::F64;
+  else if constexpr (std::is_same_v<T, std::int32_t>) return Type::I32;
+  else if constexpr (std::is_same_v<T, core::GrainId>) return Type::I64;
+  else static_assert(kUnsupported<T>, "a per-grain array of this element type needs a file type here");
+}
+
+/// Dimensions of a /restart array of n elements of T.
+template <class T>
+std::vector<hsize_t> restart_dims(hsize_t n) {
+  constexpr int w = core::element_width<T>();
+  if constexpr (w > 1) return {n, static_cast<hsize_t>(w)};
+  else return {n};
+}
 
 /// An H5MD time-dependent element with one frame: group NAME with value[1][N](...), step, time.
 void write_element(hid_t grains, const std::string& name, Type type, const void* data, hsize_t n, hsize_t width,
@@ -151,34 +195,37 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
                          std::vector<double>(meta.box.lower.begin(), meta.box.lower.end()));
         }
       }
-      // position carries the shared step/time datasets.
-      write_element(gr.get(), "position", Type::F64, g.position.data(), n, 3, "m", true);
-      {
-        h5::Handle pos = h5::open_group(gr.get(), "position");
-        h5::write_array(pos.get(), "step", Type::I64, &cp.step, {1}, {false, false});
-        h5::write_array(pos.get(), "time", Type::F64, &cp.time, {1}, {false, false});
-        h5::Handle t = h5::check(H5Dopen2(pos.get(), "time", H5P_DEFAULT), h5::Handle::Kind::Dataset, "time", "open");
-        h5::write_attr(t.get(), "unit", std::string("s"));
-      }
-      write_element(gr.get(), "id", Type::I64, g.id.data(), n, 1, nullptr, false, true);
+      // The anchor element first, then the rest in schema order; image_x and image_y share `image`.
       std::vector<std::int32_t> image(3 * n, 0);
-      for (hsize_t i = 0; i < n; ++i) {
-        image[3 * i] = g.image_x[i];
-        image[3 * i + 1] = g.image_y[i];
-      }
-      write_element(gr.get(), "image", Type::I32, image.data(), n, 3, nullptr, false);
-      write_element(gr.get(), "velocity", Type::F64, g.velocity.data(), n, 3, "m s-1", false);
-      write_element(gr.get(), "mass", Type::F64, g.mass.data(), n, 1, "kg", false);
-      write_element(gr.get(), "radius", Type::F64, g.radius.data(), n, 1, "m", false);
-      write_element(gr.get(), "orientation", Type::F64, g.orientation.data(), n, 4, nullptr, false);
-      write_element(gr.get(), "angular_velocity", Type::F64, g.angular_velocity.data(), n, 3, "rad s-1", false);
-      write_element(gr.get(), "moment_of_inertia", Type::F64, g.inertia.data(), n, 1, "kg m2", false);
-      write_element(gr.get(), "density", Type::F64, g.density.data(), n, 1, "kg m-3", false);
-      if (g.has_shapes()) {  // sphere-only states store no shape (format unchanged for them)
-        write_element(gr.get(), "semi_axes", Type::F64, g.semi_axes.data(), n, 3, "m", false);
-        write_element(gr.get(), "exponent", Type::F64, g.exponent.data(), n, 1, nullptr, false);
-        write_element(gr.get(), "principal_inertia", Type::F64, g.principal_inertia.data(), n, 3, "kg m2", false);
-      }
+      bool any_image = false;
+      auto write_grain_array = [&](const core::GrainField& field, const auto& v) {
+        using T = typename std::decay_t<decltype(v)>::value_type;
+        const Place pl = place_of(field);
+        const bool anchor = field.name == kAnchor;
+        if (pl.element == nullptr || !g.carries(field.presence)) return;
+        if (pl.image_column >= 0) {
+          if constexpr (std::is_same_v<T, std::int32_t>)
+            for (hsize_t i = 0; i < n; ++i) image[3 * i + static_cast<hsize_t>(pl.image_column)] = v[i];
+          any_image = true;
+          return;
+        }
+        write_element(gr.get(), pl.element, file_type<T>(), v.data(), n, core::element_width<T>(), field.unit, anchor,
+                      pl.fill_minus_one);
+        if (anchor) {
+          h5::Handle pos = h5::open_group(gr.get(), pl.element);
+          h5::write_array(pos.get(), "step", Type::I64, &cp.step, {1}, {false, false});
+          h5::write_array(pos.get(), "time", Type::F64, &cp.time, {1}, {false, false});
+          h5::Handle t = h5::check(H5Dopen2(pos.get(), "time", H5P_DEFAULT), h5::Handle::Kind::Dataset, "time", "open");
+          h5::write_attr(t.get(), "unit", std::string("s"));
+        }
+      };
+      core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+        if (field.name == kAnchor) write_grain_array(field, v);
+      });
+      core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+        if (field.name != kAnchor) write_grain_array(field, v);
+      });
+      if (any_image) write_element(gr.get(), "image", Type::I32, image.data(), n, 3, nullptr, false);
       if (!obs.contact_number.empty())
         write_element(gr.get(), "contact_number", Type::I32, obs.contact_number.data(), n, 1, nullptr, false);
       if (!obs.displacement.empty())
@@ -215,56 +262,39 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
       h5::write_attr(r.get(), "rng_seed", rec.rng.seed);
       h5::write_attr(r.get(), "rng_purpose", rec.rng.purpose);
       h5::write_attr(r.get(), "grains", static_cast<std::int64_t>(n));
-      h5::write_array(r.get(), "force", Type::F64, g.force.data(), {n, 3});
-      h5::write_array(r.get(), "torque", Type::F64, g.torque.data(), {n, 3});
-      const hsize_t m = cp.pair_springs.size();
-      std::vector<std::uint64_t> ids(2 * m);
-      std::vector<core::Vec3> spr(m);
-      for (hsize_t i = 0; i < m; ++i) {
-        ids[2 * i] = cp.pair_springs[i].id_a;
-        ids[2 * i + 1] = cp.pair_springs[i].id_b;
-        spr[i] = cp.pair_springs[i].spring;
-      }
-      h5::Handle ps = h5::create_group(r.get(), "pair_springs");
-      h5::write_array(ps.get(), "ids", Type::U64, ids.data(), {m, 2});
-      h5::write_array(ps.get(), "spring", Type::F64, spr.data(), {m, 3});
-      const hsize_t w = cp.wall_springs.size();
-      std::vector<std::uint64_t> wid(w);
-      std::vector<std::uint32_t> wall(w);
-      std::vector<core::Vec3> wspr(w);
-      for (hsize_t i = 0; i < w; ++i) {
-        wid[i] = cp.wall_springs[i].id;
-        wall[i] = cp.wall_springs[i].wall;
-        wspr[i] = cp.wall_springs[i].spring;
-      }
-      h5::Handle ws = h5::create_group(r.get(), "wall_springs");
-      h5::write_array(ws.get(), "id", Type::U64, wid.data(), {w});
-      h5::write_array(ws.get(), "wall", Type::U32, wall.data(), {w});
-      h5::write_array(ws.get(), "spring", Type::F64, wspr.data(), {w, 3});
-      // Narrow-phase warm starts: only states with non-spherical grains have them.
-      if (!cp.pair_warm.empty() || !cp.wall_warm.empty()) {
-        const hsize_t pm = cp.pair_warm.size(), wm = cp.wall_warm.size();
-        std::vector<std::uint64_t> pid(2 * pm), wgid(wm);
-        std::vector<std::uint32_t> wwall(wm);
-        std::vector<core::Vec3> pn(pm), wn(wm);
-        for (hsize_t i = 0; i < pm; ++i) {
-          pid[2 * i] = cp.pair_warm[i].id_a;
-          pid[2 * i + 1] = cp.pair_warm[i].id_b;
-          pn[i] = cp.pair_warm[i].normal;
+      core::for_each_grain_array(g, [&](const core::GrainField& field, const auto& v) {
+        using T = typename std::decay_t<decltype(v)>::value_type;
+        if (place_of(field).element == nullptr && g.carries(field.presence))
+          h5::write_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n));
+      });
+      // The contact lists: a group each, with the key columns (ids (M, 2), or
+      // id (W) and wall (W)) and the vector column (M, 3).
+      core::for_each_restart_list(cp, [&](const core::RestartList& list, const auto& v, auto vector) {
+        using E = typename std::decay_t<decltype(v)>::value_type;
+        if (!cp.carries(list.presence)) return;
+        const hsize_t m = v.size();
+        std::vector<core::Vec3> vec(m);
+        for (hsize_t i = 0; i < m; ++i) vec[i] = v[i].*vector;
+        h5::Handle lg = h5::create_group(r.get(), list.name);
+        if constexpr (core::kPairEntry<E>) {
+          std::vector<std::uint64_t> ids(2 * m);
+          for (hsize_t i = 0; i < m; ++i) {
+            ids[2 * i] = v[i].id_a;
+            ids[2 * i + 1] = v[i].id_b;
+          }
+          h5::write_array(lg.get(), "ids", Type::U64, ids.data(), {m, 2});
+        } else {
+          std::vector<std::uint64_t> id(m);
+          std::vector<std::uint32_t> wall(m);
+          for (hsize_t i = 0; i < m; ++i) {
+            id[i] = v[i].id;
+            wall[i] = v[i].wall;
+          }
+          h5::write_array(lg.get(), "id", Type::U64, id.data(), {m});
+          h5::write_array(lg.get(), "wall", Type::U32, wall.data(), {m});
         }
-        for (hsize_t i = 0; i < wm; ++i) {
-          wgid[i] = cp.wall_warm[i].id;
-          wwall[i] = cp.wall_warm[i].wall;
-          wn[i] = cp.wall_warm[i].normal;
-        }
-        h5::Handle pw = h5::create_group(r.get(), "pair_warm");
-        h5::write_array(pw.get(), "ids", Type::U64, pid.data(), {pm, 2});
-        h5::write_array(pw.get(), "normal", Type::F64, pn.data(), {pm, 3});
-        h5::Handle ww = h5::create_group(r.get(), "wall_warm");
-        h5::write_array(ww.get(), "id", Type::U64, wgid.data(), {wm});
-        h5::write_array(ww.get(), "wall", Type::U32, wwall.data(), {wm});
-        h5::write_array(ww.get(), "normal", Type::F64, wn.data(), {wm, 3});
-      }
+        h5::write_array(lg.get(), list.vector, Type::F64, vec.data(), {m, 3});
+      });
     }
 
     write_record(f.get(), rec);
@@ -326,48 +356,36 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
         out.record.rng.purpose != h5::read_attr_u64(r.get(), "rng_purpose", ro))
       throw h5::Failure(ro + " attribute rng_seed", "RNG key disagrees with /record");
     const hsize_t n = static_cast<hsize_t>(ng);
-    g.id.resize(n);
-    g.position.resize(n);
-    g.velocity.resize(n);
-    g.angular_velocity.resize(n);
-    g.orientation.resize(n);
-    g.force.resize(n);
-    g.torque.resize(n);
-    g.radius.resize(n);
-    g.mass.resize(n);
-    g.inertia.resize(n);
-    g.density.resize(n);
-    g.image_x.resize(n);
-    g.image_y.resize(n);
     h5::Handle gr = h5::open_group(f.get(), "particles/grains");
     auto el = [&](const char* name, Type t, void* data, hsize_t width) {
       std::vector<hsize_t> dims = {1, n};
       if (width > 1) dims.push_back(width);
       h5::read_array(gr.get(), std::string(name) + "/value", t, data, dims, std::string(kGrains) + "/" + name + "/value");
     };
-    el("position", Type::F64, g.position.data(), 3);
-    el("id", Type::I64, g.id.data(), 1);
-    std::vector<std::int32_t> image(3 * n);
-    el("image", Type::I32, image.data(), 3);
-    for (hsize_t i = 0; i < n; ++i) {
-      g.image_x[i] = image[3 * i];
-      g.image_y[i] = image[3 * i + 1];
-    }
-    el("velocity", Type::F64, g.velocity.data(), 3);
-    el("mass", Type::F64, g.mass.data(), 1);
-    el("radius", Type::F64, g.radius.data(), 1);
-    el("orientation", Type::F64, g.orientation.data(), 4);
-    el("angular_velocity", Type::F64, g.angular_velocity.data(), 3);
-    el("moment_of_inertia", Type::F64, g.inertia.data(), 1);
-    el("density", Type::F64, g.density.data(), 1);
-    if (h5::exists(gr.get(), "exponent")) {
-      g.semi_axes.resize(n);
-      g.exponent.resize(n);
-      g.principal_inertia.resize(n);
-      el("semi_axes", Type::F64, g.semi_axes.data(), 3);
-      el("exponent", Type::F64, g.exponent.data(), 1);
-      el("principal_inertia", Type::F64, g.principal_inertia.data(), 3);
-    }
+    // A state has the shape arrays when its file has their elements.
+    bool shapes = false;
+    core::for_each_grain_array(g, [&](const core::GrainField& field, const auto&) {
+      const Place pl = place_of(field);
+      if (field.presence == core::Presence::WithShapes && pl.element && h5::exists(gr.get(), pl.element)) shapes = true;
+    });
+    std::vector<std::int32_t> image;
+    core::for_each_grain_array(g, [&](const core::GrainField& field, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      if (field.presence != core::Presence::Always && !shapes) return;
+      v.resize(n);
+      const Place pl = place_of(field);
+      if (pl.element == nullptr) return;  // a /restart array, read below
+      if (pl.image_column >= 0) {
+        if (image.empty()) {
+          image.resize(3 * n);
+          el(pl.element, Type::I32, image.data(), 3);
+        }
+        if constexpr (std::is_same_v<T, std::int32_t>)
+          for (hsize_t i = 0; i < n; ++i) v[i] = image[3 * i + static_cast<hsize_t>(pl.image_column)];
+        return;
+      }
+      el(pl.element, file_type<T>(), v.data(), core::element_width<T>());
+    });
     if (h5::exists(gr.get(), "contact_number")) {
       out.observables.contact_number.resize(n);
       el("contact_number", Type::I32, out.observables.contact_number.data(), 1);
@@ -393,52 +411,44 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
         np.failed_contacts.push_back({rows[4 * i], rows[4 * i + 1], static_cast<std::uint32_t>(rows[4 * i + 2]),
                                       rows[4 * i + 3] != 0});
     }
-    h5::read_array(r.get(), "force", Type::F64, g.force.data(), {n, 3}, ro + "/force");
-    h5::read_array(r.get(), "torque", Type::F64, g.torque.data(), {n, 3}, ro + "/torque");
+    core::for_each_grain_array(g, [&](const core::GrainField& field, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      if (place_of(field).element == nullptr && g.carries(field.presence))
+        h5::read_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n), ro + "/" + field.name);
+    });
 
-    const auto pdims = h5::dataset_dims(r.get(), "pair_springs/ids", ro + "/pair_springs/ids");
-    if (pdims.size() != 2 || pdims[1] != 2) throw h5::Failure(ro + "/pair_springs/ids", "shape must be (M, 2)");
-    const hsize_t m = pdims[0];
-    std::vector<std::uint64_t> ids(2 * m);
-    std::vector<core::Vec3> spr(m);
-    h5::read_array(r.get(), "pair_springs/ids", Type::U64, ids.data(), {m, 2}, ro + "/pair_springs/ids");
-    h5::read_array(r.get(), "pair_springs/spring", Type::F64, spr.data(), {m, 3}, ro + "/pair_springs/spring");
-    cp.pair_springs.resize(m);
-    for (hsize_t i = 0; i < m; ++i) cp.pair_springs[i] = {ids[2 * i], ids[2 * i + 1], spr[i]};
-
-    const auto wdims = h5::dataset_dims(r.get(), "wall_springs/id", ro + "/wall_springs/id");
-    if (wdims.size() != 1) throw h5::Failure(ro + "/wall_springs/id", "shape must be (W,)");
-    const hsize_t w = wdims[0];
-    std::vector<std::uint64_t> wid(w);
-    std::vector<std::uint32_t> wall(w);
-    std::vector<core::Vec3> wspr(w);
-    h5::read_array(r.get(), "wall_springs/id", Type::U64, wid.data(), {w}, ro + "/wall_springs/id");
-    h5::read_array(r.get(), "wall_springs/wall", Type::U32, wall.data(), {w}, ro + "/wall_springs/wall");
-    h5::read_array(r.get(), "wall_springs/spring", Type::F64, wspr.data(), {w, 3}, ro + "/wall_springs/spring");
-    cp.wall_springs.resize(w);
-    for (hsize_t i = 0; i < w; ++i) cp.wall_springs[i] = {wid[i], wall[i], wspr[i]};
-    if (h5::exists(r.get(), "pair_warm")) {
-      const auto pd = h5::dataset_dims(r.get(), "pair_warm/ids", ro + "/pair_warm/ids");
-      if (pd.size() != 2 || pd[1] != 2) throw h5::Failure(ro + "/pair_warm/ids", "shape must be (M, 2)");
-      const hsize_t pm = pd[0];
-      std::vector<std::uint64_t> pid(2 * pm);
-      std::vector<core::Vec3> pn(pm);
-      h5::read_array(r.get(), "pair_warm/ids", Type::U64, pid.data(), {pm, 2}, ro + "/pair_warm/ids");
-      h5::read_array(r.get(), "pair_warm/normal", Type::F64, pn.data(), {pm, 3}, ro + "/pair_warm/normal");
-      cp.pair_warm.resize(pm);
-      for (hsize_t i = 0; i < pm; ++i) cp.pair_warm[i] = {pid[2 * i], pid[2 * i + 1], pn[i]};
-      const auto wd = h5::dataset_dims(r.get(), "wall_warm/id", ro + "/wall_warm/id");
-      if (wd.size() != 1) throw h5::Failure(ro + "/wall_warm/id", "shape must be (W,)");
-      const hsize_t wm = wd[0];
-      std::vector<std::uint64_t> wgid(wm);
-      std::vector<std::uint32_t> wwall(wm);
-      std::vector<core::Vec3> wn(wm);
-      h5::read_array(r.get(), "wall_warm/id", Type::U64, wgid.data(), {wm}, ro + "/wall_warm/id");
-      h5::read_array(r.get(), "wall_warm/wall", Type::U32, wwall.data(), {wm}, ro + "/wall_warm/wall");
-      h5::read_array(r.get(), "wall_warm/normal", Type::F64, wn.data(), {wm, 3}, ro + "/wall_warm/normal");
-      cp.wall_warm.resize(wm);
-      for (hsize_t i = 0; i < wm; ++i) cp.wall_warm[i] = {wgid[i], wwall[i], wn[i]};
-    }
+    core::for_each_restart_list(cp, [&](const core::RestartList& list, auto& v, auto vector) {
+      using E = typename std::decay_t<decltype(v)>::value_type;
+      if (list.presence != core::ListPresence::Always && !h5::exists(r.get(), list.name)) return;
+      const std::string lo = ro + "/" + list.name;
+      const std::string key = std::string(list.name) + (core::kPairEntry<E> ? "/ids" : "/id");
+      const auto dims = h5::dataset_dims(r.get(), key, ro + "/" + key);
+      if (core::kPairEntry<E> ? (dims.size() != 2 || dims[1] != 2) : dims.size() != 1)
+        throw h5::Failure(ro + "/" + key, core::kPairEntry<E> ? "shape must be (M, 2)" : "shape must be (W,)");
+      const hsize_t m = dims[0];
+      v.resize(m);
+      std::vector<core::Vec3> vec(m);
+      if constexpr (core::kPairEntry<E>) {
+        std::vector<std::uint64_t> ids(2 * m);
+        h5::read_array(r.get(), key, Type::U64, ids.data(), {m, 2}, ro + "/" + key);
+        for (hsize_t i = 0; i < m; ++i) {
+          v[i].id_a = ids[2 * i];
+          v[i].id_b = ids[2 * i + 1];
+        }
+      } else {
+        std::vector<std::uint64_t> id(m);
+        std::vector<std::uint32_t> wall(m);
+        h5::read_array(r.get(), key, Type::U64, id.data(), {m}, ro + "/" + key);
+        h5::read_array(r.get(), std::string(list.name) + "/wall", Type::U32, wall.data(), {m}, lo + "/wall");
+        for (hsize_t i = 0; i < m; ++i) {
+          v[i].id = id[i];
+          v[i].wall = wall[i];
+        }
+      }
+      const std::string vname = std::string(list.name) + "/" + list.vector;
+      h5::read_array(r.get(), vname, Type::F64, vec.data(), {m, 3}, ro + "/" + vname);
+      for (hsize_t i = 0; i < m; ++i) v[i].*vector = vec[i];
+    });
   } catch (const h5::Failure& e) {
     rethrow(e, display);
   }
