@@ -1,5 +1,6 @@
 #include "analysis/step_measures.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -18,7 +19,7 @@ double margin_for(const core::GrainState& s, const MeasureOptions& opt) {
 }
 }  // namespace
 
-StepMeasures measure_state(const core::Engine& e, const MeasureOptions& opt) {
+StepMeasures measure_state(const core::Engine& e, const MeasureOptions& opt, const Parent* parent) {
   StepMeasures m;
   const auto& s = e.grains();
   const Container c = container_of(e.scene());
@@ -43,7 +44,45 @@ StepMeasures measure_state(const core::Engine& e, const MeasureOptions& opt) {
     m.voronoi_bulk_phi = v.bulk_mean_phi;
     m.voronoi_bulk_cells_touching_walls = v.bulk_cells_touching_walls;
   }
+  if (parent) {
+    const auto& pg = parent->grains;
+    m.has_parent = true;
+    m.removed_id = parent->removed_id;
+    m.phi_before = parent->measures.phi;
+    for (std::size_t i = 0; i < pg.size(); ++i)
+      if (static_cast<std::int64_t>(pg.id[i]) == parent->removed_id) m.removed_z = parent->measures.contacts.z[i];
+    add_displacements(m, displacements(pg, s, opt.period_x, opt.period_y), s, opt);
+  }
   return m;
+}
+
+void add_displacements(StepMeasures& m, std::vector<core::Vec3> d, const core::GrainState& now,
+                    const MeasureOptions& opt) {
+  const DisplacementSummary ds = summarise_displacements(d, now, opt.moved_over_r);
+  // mean_displacement_over_radius, not ds.mean_over_r: the record's D_avg, bit for bit.
+  m.displacement_avg = mean_displacement_over_radius(d, now);
+  if (m.contacts.z.size() == d.size())
+    m.displacement_avg_constrained = mean_displacement_over_radius(d, now, m.contacts.z, opt.constrained_contacts);
+  m.max_displacement_over_r = ds.max_over_r;
+  m.moved = ds.moved;
+  m.displacement = std::move(d);
+}
+
+void record_measures(const StepMeasures& m, ledger::StepRecord& r) {
+  r.phi_after = m.phi;
+  r.mean_z = m.contacts.mean_z;
+  if (!std::isnan(m.chi_theta)) {
+    r.chi_theta = m.chi_theta;
+    r.chi_theta_normalised = m.chi_theta_normalised;
+    r.s2 = m.s2;
+    r.q_eigenvalues = m.q_eigenvalues;
+  }
+  if (!m.has_parent) return;
+  r.removed_id = m.removed_id;
+  r.removed_z = m.removed_z;
+  r.phi_before = m.phi_before;
+  r.displacement_avg = m.displacement_avg;
+  r.displacement_avg_constrained = m.displacement_avg_constrained;
 }
 
 StepMeasures measure_step(const ledger::Ledger& led, std::int64_t k, const core::Scene& scene,
@@ -57,16 +96,15 @@ StepMeasures measure_step(const ledger::Ledger& led, std::int64_t k, const core:
   m.step = k;
   m.removed_z = led.summary(k).removed_z;
   if (k == 0) return m;
+  m.has_parent = true;
+  m.removed_id = led.summary(k).removed_id;
   std::vector<core::Vec3> d = led.read_observables(k).displacement;
   if (d.empty()) {
     const auto& box = led.box();
     const double lx = box.periodic[0] ? box.edges[0] : 0.0, ly = box.periodic[1] ? box.edges[1] : 0.0;
     d = displacements(led.read_state(k - 1).grains, cp.grains, lx, ly);
   }
-  const DisplacementSummary ds = summarise_displacements(d, cp.grains, opt.moved_over_r);
-  m.displacement_avg = ds.mean_over_r;
-  m.max_displacement_over_r = ds.max_over_r;
-  m.moved = ds.moved;
+  add_displacements(m, std::move(d), cp.grains, opt);
   return m;
 }
 

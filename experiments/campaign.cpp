@@ -27,9 +27,7 @@ analysis::Container container_for(const Config& c) { return analysis::container_
 /// Bulk region of a state: bulk_margin_diameters grain diameters from the
 /// side walls (none in periodic directions), the floor and the free surface.
 analysis::BulkRegion bulk_region(const core::GrainState& s, const Config& c) {
-  // "Diameters" of the equal-volume sphere (the sphere's own for spheres).
-  const double margin = c.measure.bulk_margin_diameters * 2.0 * equal_volume_radius(c.grains);
-  return analysis::bulk_region(s, container_for(c), margin);
+  return analysis::bulk_region(s, container_for(c), measure_options(c).margin);
 }
 
 core::StabilityThresholds thresholds(const Config& c) { return c.stability; }
@@ -98,32 +96,24 @@ ledger::Box ledger_box(const Config& c) {
   return b;
 }
 
-StateMeasures measure(const core::Engine& e, const Config& c) {
-  StateMeasures m;
-  const auto& s = e.grains();
-  // Exact estimator: every sphere clipped by the bulk region (docs/analysis.md §1).
-  m.phi = s.has_shapes() ? analysis::exact_fraction_shaped(s, bulk_region(s, c)).phi
-                         : analysis::exact_fraction(s, bulk_region(s, c)).phi;
-  const auto cn = analysis::contact_numbers(e);
-  m.mean_z = cn.mean_z;
-  m.z = cn.z;
-  if (s.has_shapes()) {
-    m.oriented = true;
-    m.order = analysis::orientation_order(analysis::grain_axes(s));
+analysis::MeasureOptions measure_options(const Config& c) {
+  analysis::MeasureOptions o;
+  // "Diameters" of the equal-volume sphere (the sphere's own for spheres).
+  o.margin = c.measure.bulk_margin_diameters * 2.0 * equal_volume_radius(c.grains);
+  o.margin_diameters = c.measure.bulk_margin_diameters;
+  o.constrained_contacts = c.stability.constrained_contacts;
+  if (c.container.kind == "periodic_box") {
+    o.period_x = c.container.size_x;
+    o.period_y = c.container.size_y;
   }
-  return m;
+  return o;
+}
+
+analysis::StepMeasures measure(const core::Engine& e, const Config& c, const analysis::Parent* parent) {
+  return analysis::measure_state(e, measure_options(c), parent);
 }
 
 namespace {
-/// Orientation measures of `m` into a record (left NaN for spheres).
-void record_orientation(const StateMeasures& m, ledger::StepRecord& r) {
-  if (!m.oriented) return;
-  r.chi_theta = m.order.chi_theta;
-  r.chi_theta_normalised = m.order.chi_theta_normalised;
-  r.s2 = m.order.s2;
-  r.q_eigenvalues = m.order.q_eigenvalues;
-}
-
 /// Narrow-phase outcomes since `before` (engine counters are cumulative), and the failed contacts.
 ledger::NarrowPhaseSummary narrow_phase_summary(core::Engine& e, const core::NarrowPhaseCounters& before) {
   ledger::NarrowPhaseSummary out;
@@ -216,13 +206,11 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   if (out.interrupted && saving && checkpoints->on_interrupt) save();
   // Step 0 continues in the campaign scene (the paper: μ = 1000, η = 0).
   auto engine = std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), prep.checkpoint());
-  const StateMeasures m = measure(prep, c);
+  analysis::StepMeasures m = measure(prep, c);
   auto& r = result.record;
   r.removed_id = -1;
   r.removed_z = -1;
-  r.phi_after = m.phi;
-  r.mean_z = m.mean_z;
-  record_orientation(m, r);
+  analysis::record_measures(m, r);
   take_narrow();
   result.observables.narrow_phase = narrow;
   r.relaxation_steps = out.steps;
@@ -230,7 +218,7 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
   r.rng = {c.seed, static_cast<std::uint64_t>(core::RngPurpose::Insertion)};
   r.wall_time = earlier_wall + seconds_since(t0);
-  result.observables.contact_number = m.z;
+  result.observables.contact_number = std::move(m.contacts.z);
   return engine;
 }
 
@@ -263,12 +251,10 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   const auto t0 = std::chrono::steady_clock::now();
   StepResult result;
   auto& r = result.record;
-  const StateMeasures before = measure(e, c);
-  const std::size_t idx = choose_grain(e, c, k, before.z);
+  const analysis::StepMeasures before = measure(e, c);
+  const std::size_t idx = choose_grain(e, c, k, before.contacts.z);
   const core::GrainState parent = e.grains();
-  r.removed_id = static_cast<std::int64_t>(parent.id[idx]);
-  r.removed_z = before.z[idx];
-  r.phi_before = before.phi;
+  const std::int64_t removed_id = static_cast<std::int64_t>(parent.id[idx]);
   e.remove_grain(parent.id[idx]);
   const core::NarrowPhaseCounters counted = e.shaped() ? e.narrow_phase_counters() : core::NarrowPhaseCounters{};
   if (e.shaped()) e.take_narrow_phase_failures();  // this step's failures only
@@ -292,25 +278,18 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   }, frames);
   result.interrupted = out.interrupted;
   if (out.interrupted) return result;
-  const StateMeasures after = measure(e, c);
-  const auto& now = e.grains();
-  const double lx = c.container.kind == "periodic_box" ? c.container.size_x : 0.0;
-  const double ly = c.container.kind == "periodic_box" ? c.container.size_y : 0.0;
-  r.phi_after = after.phi;
-  r.mean_z = after.mean_z;
-  record_orientation(after, r);
+  const analysis::Parent from{parent, before, removed_id};
+  analysis::StepMeasures after = measure(e, c, &from);
+  analysis::record_measures(after, r);
   result.observables.narrow_phase = narrow_phase_summary(e, counted);
-  result.observables.displacement = analysis::displacements(parent, now, lx, ly);
-  r.displacement_avg = analysis::mean_displacement_over_radius(result.observables.displacement, now);
-  r.displacement_avg_constrained = analysis::mean_displacement_over_radius(
-      result.observables.displacement, now, after.z, c.stability.constrained_contacts);
+  result.observables.displacement = std::move(after.displacement);
   r.relaxation_steps = out.steps;
   r.simulated_time = out.time;
   r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
   record_window(out.window, r.certificate);
   r.rng = removal_key(c);
   r.wall_time = seconds_since(t0);
-  result.observables.contact_number = after.z;
+  result.observables.contact_number = std::move(after.contacts.z);
   return result;
 }
 

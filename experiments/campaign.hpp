@@ -10,7 +10,7 @@
 #include <string>
 
 #include "core/engine.hpp"
-#include "analysis/orientation.hpp"
+#include "analysis/step_measures.hpp"
 #include "experiments/config.hpp"
 #include "experiments/relaxation.hpp"
 #include "ledger/ledger.hpp"
@@ -51,16 +51,13 @@ std::string ledger_config_json(const Config& c);
 /// minimum images in analysis): periodic x and y for a periodic box, none for a cylinder.
 ledger::Box ledger_box(const Config& c);
 
-/// Measures of a state: bulk packing fraction, contact numbers.
-struct StateMeasures {
-  double phi = 0;          ///< bulk packing fraction (exact sphere-in-region estimator, docs/analysis.md)
-  double mean_z = 0;       ///< mean contact number of non-rattlers
-  std::vector<std::int32_t> z; ///< per-grain contact numbers
-  bool oriented = false;   ///< the state has non-spherical grains: `order` is set
-  analysis::OrientationOrder order; ///< χ_θ, S2, Q eigenvalues of the grains' symmetry axes (body z)
-};
-/// Measure the engine's current state as the config says.
-StateMeasures measure(const core::Engine& e, const Config& c);
+/// The config's measure options: the bulk margin in equal-volume grain
+/// diameters, the constrained contact count, the periodic edges.
+analysis::MeasureOptions measure_options(const Config& c);
+
+/// analysis::measure_state of the engine's state with the config's options
+/// (against `parent` when given): what the campaign records.
+analysis::StepMeasures measure(const core::Engine& e, const Config& c, const analysis::Parent* parent = nullptr);
 
 /// The rest window of a removal's relaxation: the config's tolerances
 /// (`stability.window`), its length in steps of `dt` (0 when the config's

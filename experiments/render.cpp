@@ -158,15 +158,14 @@ SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Config& 
     } else {
       const core::Engine e(scene_for(c, c.campaign.medium), state);
       const auto m = measure(e, c);
-      for (std::size_t i = 0; i < n; ++i) in.value[i] = m.z[i];
+      for (std::size_t i = 0; i < n; ++i) in.value[i] = m.contacts.z[i];
     }
   } else if (colour == ColourBy::Displacement) {
     if (k == 0) throw std::invalid_argument("--color displacement: step 0 has no parent step to be displaced from");
     std::vector<core::Vec3> d = obs.displacement;
     if (d.size() != n) {
-      const bool box = c.container.kind == "periodic_box";
-      d = analysis::displacements(led.read_state(k - 1).grains, in.grains, box ? c.container.size_x : 0.0,
-                                  box ? c.container.size_y : 0.0);
+      const analysis::MeasureOptions opt = measure_options(c);
+      d = analysis::displacements(led.read_state(k - 1).grains, in.grains, opt.period_x, opt.period_y);
     }
     for (std::size_t i = 0; i < n; ++i) in.value[i] = norm(d[i]);
   } else {

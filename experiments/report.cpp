@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "analysis/displacement.hpp"
 #include "experiments/external.hpp"
 #include "ledger/provenance.hpp"
 
@@ -350,14 +351,11 @@ Table per_step(const std::vector<Series>& series, const std::string& col, double
   return t;
 }
 
-/// Removals (k >= 1) with a recorded z, grouped by z: their D_avg/R values.
-std::map<std::int64_t, std::vector<double>> by_removed_z(const Series& s, bool need_d) {
-  std::map<std::int64_t, std::vector<double>> out;
-  for (std::size_t k = 1; k < s.steps.size(); ++k) {
-    const auto& m = s.steps[k];
-    if (m.removed_z < 0 || (need_d && std::isnan(m.displacement_avg))) continue;
-    out[m.removed_z].push_back(m.displacement_avg);
-  }
+/// Removals (k >= 1) with a recorded z, counted by z.
+std::map<std::int64_t, std::size_t> by_removed_z(const Series& s) {
+  std::map<std::int64_t, std::size_t> out;
+  for (std::size_t k = 1; k < s.steps.size(); ++k)
+    if (s.steps[k].removed_z >= 0) ++out[s.steps[k].removed_z];
   return out;
 }
 }  // namespace
@@ -383,35 +381,26 @@ Table chi_theta_vs_removed(const std::vector<Series>& s) {
 Table removed_z_histogram(const std::vector<Series>& series) {
   Table t{{"ledger", "z", "count", "fraction"}, {}};
   for (const auto& s : series) {
-    const auto g = by_removed_z(s, false);
+    const auto g = by_removed_z(s);
     std::size_t total = 0;
-    for (const auto& [z, v] : g) total += v.size();
-    for (const auto& [z, v] : g)
-      t.rows.push_back({s.name, std::to_string(z), std::to_string(v.size()),
-                        num(static_cast<double>(v.size()) / static_cast<double>(total))});
+    for (const auto& [z, count] : g) total += count;
+    for (const auto& [z, count] : g)
+      t.rows.push_back({s.name, std::to_string(z), std::to_string(count),
+                        num(static_cast<double>(count) / static_cast<double>(total))});
   }
   return t;
 }
 
 Table displacement_by_z(const std::vector<Series>& series) {
   Table t{{"ledger", "z", "count", "mean_D_over_R", "standard_error"}, {}};
-  for (const auto& s : series)
-    for (const auto& [z, v] : by_removed_z(s, true)) {
-      const double n = static_cast<double>(v.size());
-      double mean = 0;
-      for (double x : v) mean += x;
-      mean /= n;
-      // Standard error of the mean from the sample (n - 1) variance: the
-      // paper's Fig. 5 warns that rare z have few events; one event has no
-      // error estimate at all, which nan says instead of a fake zero.
-      double se = std::nan("");
-      if (v.size() > 1) {
-        double ss = 0;
-        for (double x : v) ss += (x - mean) * (x - mean);
-        se = std::sqrt(ss / (n - 1) / n);
-      }
-      t.rows.push_back({s.name, std::to_string(z), std::to_string(v.size()), num(mean), num(se)});
-    }
+  for (const auto& s : series) {
+    std::vector<std::pair<std::int64_t, double>> pairs;  // removals k >= 1
+    for (std::size_t k = 1; k < s.steps.size(); ++k) pairs.emplace_back(s.steps[k].removed_z, s.steps[k].displacement_avg);
+    // The paper's Fig. 5 warns that rare z have few events: one event has no
+    // error estimate at all, which nan says instead of a fake zero.
+    for (const analysis::ZBin& b : analysis::displacement_by_removed_z(pairs))
+      t.rows.push_back({s.name, std::to_string(b.z), std::to_string(b.count), num(b.mean), num(b.sem)});
+  }
   return t;
 }
 

@@ -9,8 +9,6 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "analysis/orientation.hpp"
-#include "analysis/packing.hpp"
 #include "analysis/step_measures.hpp"
 
 namespace jamlab::experiments {
@@ -19,6 +17,10 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kCsvHeader =
+    "step,grains,removed_id,removed_z,phi_before,phi_after,displacement_avg,mean_z,chi_theta,chi_theta_normalised,s2,"
+    "q_eigenvalue_1,q_eigenvalue_2,q_eigenvalue_3,displacement_avg_constrained";
+/// The header of format 2 (before displacement_avg_constrained): still read, the missing column is then NaN.
+constexpr const char* kCsvHeaderV2 =
     "step,grains,removed_id,removed_z,phi_before,phi_after,displacement_avg,mean_z,chi_theta,chi_theta_normalised,s2,"
     "q_eigenvalue_1,q_eigenvalue_2,q_eigenvalue_3";
 /// The header of format 1 (before the orientation columns): still read, the
@@ -54,6 +56,7 @@ StepMeasures measures_of(const ledger::StepRecord& r) {
   m.phi_before = r.phi_before;
   m.phi_after = r.phi_after;
   m.displacement_avg = r.displacement_avg;
+  m.displacement_avg_constrained = r.displacement_avg_constrained;
   m.mean_z = r.mean_z;
   m.chi_theta = r.chi_theta;
   m.chi_theta_normalised = r.chi_theta_normalised;
@@ -77,6 +80,7 @@ std::string measures_difference(const StepMeasures& a, const StepMeasures& b) {
   if (!same(a.s2, b.s2)) return "s2";
   for (int j = 0; j < 3; ++j)
     if (!same(a.q_eigenvalues[j], b.q_eigenvalues[j])) return "q_eigenvalue_" + std::to_string(j + 1);
+  if (!same(a.displacement_avg_constrained, b.displacement_avg_constrained)) return "displacement_avg_constrained";
   return {};
 }
 
@@ -99,9 +103,9 @@ std::optional<Sidecar> read_sidecar(const fs::path& ledger_dir) {
   }
   std::ifstream in(csv);
   std::string line;
-  if (!std::getline(in, line) || (line != kCsvHeader && line != kCsvHeaderV1))
+  if (!std::getline(in, line) || (line != kCsvHeader && line != kCsvHeaderV2 && line != kCsvHeaderV1))
     throw std::runtime_error(csv.string() + " line 1: expected the header \"" + std::string(kCsvHeader) + "\"");
-  const std::size_t fields = line == kCsvHeader ? 14 : 9;
+  const std::size_t fields = line == kCsvHeader ? 15 : line == kCsvHeaderV2 ? 14 : 9;
   for (int n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     std::vector<std::string> f;
@@ -120,11 +124,12 @@ std::optional<Sidecar> read_sidecar(const fs::path& ledger_dir) {
       m.displacement_avg = std::stod(f[6]);
       m.mean_z = std::stod(f[7]);
       m.chi_theta = std::stod(f[8]);
-      if (fields == 14) {
+      if (fields >= 14) {
         m.chi_theta_normalised = std::stod(f[9]);
         m.s2 = std::stod(f[10]);
         for (std::size_t j = 0; j < 3; ++j) m.q_eigenvalues[j] = std::stod(f[11 + j]);
       }
+      if (fields >= 15) m.displacement_avg_constrained = std::stod(f[14]);
     } catch (const std::exception&) {
       throw std::runtime_error(csv.string() + " line " + std::to_string(n) + ": expected " + std::to_string(fields) +
                                " numbers, got \"" + line + "\"");
@@ -143,10 +148,10 @@ void write_sidecar(const fs::path& ledger_dir, const Sidecar& s) {
            std::to_string(m.removed_z) + "," + g17(m.phi_before) + "," + g17(m.phi_after) + "," +
            g17(m.displacement_avg) + "," + g17(m.mean_z) + "," + g17(m.chi_theta) + "," + g17(m.chi_theta_normalised) +
            "," + g17(m.s2) + "," + g17(m.q_eigenvalues[0]) + "," + g17(m.q_eigenvalues[1]) + "," +
-           g17(m.q_eigenvalues[2]) + "\n";
+           g17(m.q_eigenvalues[2]) + "," + g17(m.displacement_avg_constrained) + "\n";
   nlohmann::json j;
   j["jamlab_sidecar"] = "analysis";
-  j["format"] = 2;  // 2: orientation columns after chi_theta
+  j["format"] = 3;  // 2: orientation columns after chi_theta; 3: displacement_avg_constrained last
   j["ledger_id"] = s.ledger_id;
   j["code_revision"] = s.code_revision;
   j["computed_at"] = s.computed_at;
@@ -164,12 +169,9 @@ void write_sidecar(const fs::path& ledger_dir, const Sidecar& s) {
 fs::path write_full_measures(const ledger::Ledger& led, const Config& c, std::int64_t a, std::int64_t b,
                              const std::function<void(std::int64_t)>& progress) {
   const core::Scene scene = scene_for(c, c.campaign.medium);
-  analysis::MeasureOptions opt;
+  // The campaign's options, so φ is the recorded one bit for bit.
+  analysis::MeasureOptions opt = measure_options(c);
   opt.voronoi = true;
-  opt.margin_diameters = c.measure.bulk_margin_diameters;
-  // The campaign's margin (equal-volume diameters of the config's grain), so
-  // φ is the recorded one bit for bit.
-  opt.margin = c.measure.bulk_margin_diameters * 2.0 * equal_volume_radius(c.grains);
   std::string csv =
       "step,grains,phi,phi_centre_count,bulk_grains,voronoi_bulk_phi,voronoi_bulk_cells_touching_walls,mean_z,"
       "mean_z_all,rattlers,grain_contacts,wall_contacts,z_histogram,removed_z,displacement_avg,"
@@ -200,58 +202,46 @@ fs::path write_full_measures(const ledger::Ledger& led, const Config& c, std::in
 
 Recomputer::Recomputer(const ledger::Ledger& led, const Config& c) : led_(led), config_(c) {}
 
-Recomputer::Measured Recomputer::measure_step(std::int64_t k) const {
+Recomputer::Measured Recomputer::measure_step(std::int64_t k, const Measured* parent) const {
   Measured m;
   m.step = k;
   m.state = led_.read_state(k);
   // The campaign measures in the campaign scene; contact numbers count
   // overlaps, which the friction and fluid of the scene do not change.
   const core::Engine e(scene_for(config_, config_.campaign.medium), m.state);
-  m.measures = measure(e, config_);
+  if (!parent) {
+    m.measures = measure(e, config_);
+  } else {
+    const analysis::Parent from{parent->state.grains, parent->measures, led_.summary(k).removed_id};
+    m.measures = measure(e, config_, &from);
+  }
   return m;
 }
 
 StepMeasures Recomputer::step(std::int64_t k) {
   const ledger::StepRecord& rec = led_.summary(k);
-  StepMeasures out;
-  out.step = k;
-  Measured parent;
-  const bool have_parent = k >= 1;
-  if (have_parent) parent = last_.step == k - 1 ? std::move(last_) : measure_step(k - 1);
-  Measured now = last_.step == k ? std::move(last_) : measure_step(k);
-  const auto& g = now.state.grains;
-  out.grains = static_cast<std::int64_t>(g.size());
-  out.phi_after = now.measures.phi;
-  out.mean_z = now.measures.mean_z;
-  out.removed_id = rec.removed_id;
-  // Orientation order of the grains' symmetry axes (body z, the long axis of
-  // the paper's prolate grains), as the campaign records it; a sphere state
-  // has no orientation measures (NaN, as in its records).
-  if (g.has_shapes()) {
-    const analysis::OrientationOrder o = analysis::orientation_order(analysis::grain_axes(g));
-    out.chi_theta = o.chi_theta;
-    out.chi_theta_normalised = o.chi_theta_normalised;
-    out.s2 = o.s2;
-    out.q_eigenvalues = o.q_eigenvalues;
+  if (last_.step != k) {
+    if (k >= 1) {
+      const Measured parent = last_.step == k - 1 ? std::move(last_) : measure_step(k - 1, nullptr);
+      last_ = measure_step(k, &parent);
+    } else {
+      last_ = measure_step(k, nullptr);
+    }
   }
-  if (!have_parent) {
+  ledger::StepRecord r;
+  if (k == 0) {
     // Step 0 has no parent in this ledger (a branch's step 0 carries its
     // parent's removal fields over): keep what the record says.
-    out.removed_z = rec.removed_z;
-    out.phi_before = rec.phi_before;
-    out.displacement_avg = rec.displacement_avg;
-  } else {
-    const auto& pg = parent.state.grains;
-    out.phi_before = parent.measures.phi;
-    for (std::size_t i = 0; i < pg.size(); ++i)
-      if (static_cast<std::int64_t>(pg.id[i]) == rec.removed_id) out.removed_z = parent.measures.z[i];
-    const bool box = config_.container.kind == "periodic_box";
-    const auto d = analysis::displacements(pg, g, box ? config_.container.size_x : 0.0,
-                                           box ? config_.container.size_y : 0.0);
-    out.displacement_avg = analysis::mean_displacement_over_radius(d, g);
+    r.removed_id = rec.removed_id;
+    r.removed_z = rec.removed_z;
+    r.phi_before = rec.phi_before;
+    r.displacement_avg = rec.displacement_avg;
+    r.displacement_avg_constrained = rec.displacement_avg_constrained;
   }
-  last_ = std::move(now);
-  return out;
+  analysis::record_measures(last_.measures, r);
+  r.step = k;
+  r.grains = static_cast<std::int64_t>(last_.state.grains.size());
+  return measures_of(r);
 }
 
 }  // namespace jamlab::experiments

@@ -21,7 +21,10 @@
 
 namespace jamlab::experiments {
 
-/// The measures of one step (NaN: not computed; -1: not recorded).
+/// The state-measure fields of one step record, as the sidecar and the
+/// report hold them (NaN: not computed; -1: not recorded). Recorded and
+/// recomputed rows both come from analysis::record_measures, so they compare
+/// bit for bit.
 struct StepMeasures {
   std::int64_t step = 0;                           ///< step index k
   std::int64_t grains = 0;                         ///< grains present after the step
@@ -30,6 +33,7 @@ struct StepMeasures {
   double phi_before = ledger::kNotComputed;        ///< packing fraction before the removal
   double phi_after = ledger::kNotComputed;         ///< packing fraction after the relaxation
   double displacement_avg = ledger::kNotComputed;  ///< D_avg / R since the parent step
+  double displacement_avg_constrained = ledger::kNotComputed;  ///< the same over the constrained grains
   double mean_z = ledger::kNotComputed;            ///< mean contact number Z after the relaxation
   double chi_theta = ledger::kNotComputed;         ///< χ_θ, eq. 3 as printed (NaN for spheres)
   double chi_theta_normalised = ledger::kNotComputed;  ///< 2 χ_θ − 1 (NaN for spheres)
@@ -72,9 +76,9 @@ std::filesystem::path write_full_measures(const ledger::Ledger& led, const Confi
                                           const std::function<void(std::int64_t)>& progress = {});
 
 /// Recomputes the measures of consecutive steps with the current code
-/// (experiments::measure and analysis::displacements, the functions the
-/// campaign records them with), keeping the last step's state so that a
-/// range costs one state read and one measurement per step.
+/// (experiments::measure, the function the campaign records them with),
+/// keeping the last step's state so that a range costs one state read and
+/// one measurement per step.
 class Recomputer {
  public:
   /// For ledger `led` (kept by reference) with its parsed config `c`.
@@ -87,9 +91,10 @@ class Recomputer {
   struct Measured {
     std::int64_t step = -1;     ///< which step (-1: none)
     core::Checkpoint state;     ///< its state
-    StateMeasures measures;     ///< φ, Z and per-grain z of that state
+    analysis::StepMeasures measures;  ///< its measures (against its parent when it has one)
   };
-  Measured measure_step(std::int64_t k) const;
+  /// Read and measure step k, against `parent` (step k − 1) when given.
+  Measured measure_step(std::int64_t k, const Measured* parent) const;
   const ledger::Ledger& led_;
   Config config_;
   Measured last_;

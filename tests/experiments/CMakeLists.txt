@@ -44,3 +44,6 @@ set_tests_properties(experiments.AnalyseExample PROPERTIES TIMEOUT 300)
 
 # The rest window that ends a removal's relaxation (in-process, small scenes).
 jamlab_add_gtest(experiments_rest_window_tests rest_window_test.cpp)
+
+# The campaign's recorded measures against the sidecar's recomputation (in-process, a small campaign).
+jamlab_add_gtest(experiments_recorded_measures_tests recorded_measures_test.cpp)

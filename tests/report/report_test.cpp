@@ -246,6 +246,7 @@ TEST(Analyse, SidecarReproducesRecordsAndIsPreferredWhenNewer) {
     EXPECT_EQ(std::stoll(row[sc.col("removed_z")]), rec.removed_z) << k;
     if (k > 0) {
       EXPECT_EQ(std::stod(row[sc.col("displacement_avg")]), rec.displacement_avg) << k;
+      EXPECT_EQ(std::stod(row[sc.col("displacement_avg_constrained")]), rec.displacement_avg_constrained) << k;
     }
   }
   // --full: every measure per step; φ and Z are those of measures.csv bit for
