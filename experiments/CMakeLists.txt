@@ -1,4 +1,4 @@
-# experiments/: protocols and the jamlab command line.
+# experiments/: protocols, and the jamlab command line (main.cpp, cli/).
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -26,7 +26,16 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(jamlab_experiments PRIVATE CLI11::CLI11)
 endif()
 
-add_executable(jamlab main.cpp)
+# The command line: main() and one file per group of verbs.
+add_executable(jamlab
+  main.cpp
+  cli/common.cpp
+  cli/campaign_verbs.cpp
+  cli/check_verbs.cpp
+  cli/config_verb.cpp
+  cli/output_verbs.cpp
+  cli/sediment_verb.cpp
+)
 target_link_libraries(jamlab PRIVATE jamlab_experiments spdlog::spdlog)
 if(TARGET CLI11::CLI11)
   target_link_libraries(jamlab PRIVATE CLI11::CLI11)
