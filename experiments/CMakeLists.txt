@@ -1,7 +1,6 @@
 # experiments/: protocols, and the jamlab command line (main.cpp, cli/).
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG QUIET)
-find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3.2 REQUIRED)
 add_library(jamlab_experiments
   sedimentation.cpp
@@ -9,7 +8,6 @@ add_library(jamlab_experiments
   relaxation.cpp
   campaign.cpp
   cli_support.cpp
-  frames.cpp
   sidecar.cpp
   report.cpp
   render.cpp
@@ -18,8 +16,7 @@ add_library(jamlab_experiments
 )
 target_include_directories(jamlab_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(jamlab_experiments PUBLIC jamlab_core jamlab_ledger jamlab_analysis spdlog::spdlog
-                      PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
-target_include_directories(jamlab_experiments PRIVATE ${HDF5_C_INCLUDE_DIRS})
+                      PRIVATE nlohmann_json::nlohmann_json)
 
 # cli_support.cpp builds CLI11 validators (header-only).
 if(TARGET CLI11::CLI11)

@@ -20,6 +20,7 @@ add_library(jamlab_ledger
   step_file.cpp
   index.cpp
   xdmf.cpp
+  frames.cpp
   ledger.cpp
   ledger_open.cpp
   preparation.cpp

@@ -14,7 +14,7 @@
 #include "experiments/cli/verbs.hpp"
 #include "experiments/cli_support.hpp"
 #include "experiments/config.hpp"
-#include "experiments/frames.hpp"
+#include "ledger/frames.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger/state_hash.hpp"
 
@@ -30,12 +30,12 @@ int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64
   const ledger::ReplayStart rs = led.replay_start(k, force);
   if (!rs.same_build) spdlog::warn("{}", rs.build_note);
   auto engine = rs.engine(scene_for(c, c.campaign.medium));
-  std::unique_ptr<FrameWriter> writer;
+  std::unique_ptr<ledger::FrameWriter> writer;
   FrameHook hook;
   if (frames > 0) {
     hook.every = std::max<std::int64_t>(1, rs.expected.relaxation_steps / frames);
     hook.record = [&](const core::Engine& e) {
-      if (!writer) writer = std::make_unique<FrameWriter>(out, e.grains());
+      if (!writer) writer = std::make_unique<ledger::FrameWriter>(out, e.grains());
       writer->append(e.grains(), e.step_count(), e.time());
     };
   }
