@@ -3,10 +3,10 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3.2 REQUIRED)
 add_library(jamlab_experiments
-  sedimentation.cpp
+  protocols/sedimentation.cpp
   config.cpp
-  relaxation.cpp
-  campaign.cpp
+  protocols/relaxation.cpp
+  protocols/campaign.cpp
   cli_support.cpp
   sidecar.cpp
   report.cpp

@@ -9,7 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 
 namespace jamlab::experiments::cli {
 

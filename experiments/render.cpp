@@ -10,7 +10,7 @@
 
 #include "analysis/packing.hpp"
 #include "core/quat.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/external.hpp"
 
 namespace jamlab::experiments::render {

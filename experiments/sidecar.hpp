@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
 #include "ledger/ledger.hpp"
 

@@ -9,7 +9,7 @@
 
 #include "core/engine.hpp"
 #include "core/rng.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/cli/verbs.hpp"
 #include "experiments/cli_support.hpp"
 #include "experiments/config.hpp"

@@ -10,7 +10,7 @@
 #include <optional>
 
 #include "core/engine.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/cli/verbs.hpp"
 #include "experiments/cli_support.hpp"
 #include "experiments/config.hpp"

@@ -8,10 +8,10 @@
 
 #include "analysis/packing.hpp"
 #include "core/engine.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/cli/verbs.hpp"
 #include "experiments/cli_support.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 #include "ledger/state_hash.hpp"
 
 namespace jamlab::experiments::cli {

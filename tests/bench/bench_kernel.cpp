@@ -12,7 +12,7 @@
 /// wall time per grain-step (printed with an SI prefix, e.g. "52.1ns").
 #include <benchmark/benchmark.h>
 
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 #include "tests/bench/bench_scene.hpp"
 
 namespace {

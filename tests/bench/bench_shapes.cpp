@@ -27,7 +27,7 @@
 #include <string>
 
 #include "core/engine.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
 
 namespace {

@@ -4,8 +4,8 @@ add_library(jamlab_contact_reference STATIC reference.cpp)
 target_link_libraries(jamlab_contact_reference PUBLIC jamlab_core)
 
 jamlab_add_gtest(jamlab_contact_tests LINK jamlab_core
-  test_superellipsoid.cpp
-  test_narrow_phase.cpp
+  superellipsoid_test.cpp
+  narrow_phase_test.cpp
 )
 target_link_libraries(jamlab_contact_tests PRIVATE jamlab_contact_reference)
 

@@ -195,7 +195,7 @@ TEST(BadInput, CommandLineErrorsAreExitTwo) {
   EXPECT_NE(d.out.find("\"bulk_margin_diameters\""), std::string::npos);
 }
 
-// Regression guard for a fixed bug (experiments/sedimentation.cpp, insertion_lattice, lines 29-33):
+// Regression guard for a fixed bug (experiments/protocols/sedimentation.cpp, insertion_lattice, lines 29-33):
 // the insertion lattice enumerated every site of one full layer of the
 // cylinder, (2m+1)^2 candidates with m = reach / (2R (1 + gap)), however few
 // grains were inserted. A valid config of 20 grains in a 1 km cylinder asked

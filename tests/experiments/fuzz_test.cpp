@@ -23,7 +23,7 @@
 #include <typeinfo>
 
 #include "cli_harness.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
 
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/sidecar.hpp"
 #include "ledger/provenance.hpp"
 

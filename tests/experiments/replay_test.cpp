@@ -10,7 +10,7 @@
 #include <functional>
 
 #include "cli_harness.hpp"
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
 #include "ledger/ledger.hpp"
 

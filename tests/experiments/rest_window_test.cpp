@@ -1,5 +1,5 @@
 /// \file rest_window_test.cpp
-/// The rest window that ends a removal's relaxation (experiments/relaxation.hpp,
+/// The rest window that ends a removal's relaxation (experiments/protocols/relaxation.hpp,
 /// docs/physics.md "The end of a relaxation"), with the config's default
 /// tolerances:
 /// - a layer of spheres gliding as a whole on a frictionless floor passes the
@@ -16,9 +16,9 @@
 #include <cstring>
 #include <vector>
 
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
-#include "experiments/relaxation.hpp"
+#include "experiments/protocols/relaxation.hpp"
 
 namespace {
 

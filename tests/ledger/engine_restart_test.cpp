@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/engine.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger_test_support.hpp"
 

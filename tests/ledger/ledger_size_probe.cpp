@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "core/engine.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 #include "ledger/ledger.hpp"
 
 using namespace jamlab;

@@ -72,7 +72,9 @@ TEST(PaperValues, TheReportDrawsThemAsAReferenceSeries) {
   const fs::path plain = tmp / "plain";
   report::write_report({report::load_series(led)}, plain);
   EXPECT_EQ(read_text(plain / "phi_vs_removed.gp").find("paper (text)"), std::string::npos);
-  if (on_path("gnuplot")) EXPECT_TRUE(png_size(out / "phi_vs_removed.png"));
+  if (on_path("gnuplot")) {
+    EXPECT_TRUE(png_size(out / "phi_vs_removed.png"));
+  }
 }
 
 TEST(PaperValues, TheReportVerbTakesThemAndRefusesAMissingFile) {

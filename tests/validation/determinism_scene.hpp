@@ -7,7 +7,7 @@
 
 #include "core/engine.hpp"
 #include "core/rng.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 
 namespace jamlab::validation {
 

@@ -1,5 +1,5 @@
 /// \file insertion_test.cpp
-/// The insertion lattice of the preparation (experiments/sedimentation.cpp):
+/// The insertion lattice of the preparation (experiments/protocols/sedimentation.cpp):
 /// no two inserted bounding spheres overlap, every centre is inside the
 /// container, and the staggered lattice fills the column at the density its
 /// geometry predicts — about √2 times the simple cubic one.
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 /// \file relaxation_test.cpp
-/// An interrupted relaxation continues bit-for-bit (experiments/relaxation.cpp):
+/// An interrupted relaxation continues bit-for-bit (experiments/protocols/relaxation.cpp):
 /// a stop raised between two certificate checks is honoured within
 /// kStopPollSteps steps, and a restart from the engine's checkpoint with
 /// `start_steps` at the step where it stopped ends in exactly the state, step
@@ -12,8 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "experiments/relaxation.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/relaxation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 
 namespace {
 

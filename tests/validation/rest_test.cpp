@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "core/stability.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 #include "tests/validation/validation_support.hpp"
 
 namespace jamlab::validation {

@@ -12,7 +12,7 @@
 #include "core/engine.hpp"
 #include "analysis/step_measures.hpp"
 #include "experiments/config.hpp"
-#include "experiments/relaxation.hpp"
+#include "experiments/protocols/relaxation.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger/preparation.hpp"
 

@@ -1,4 +1,4 @@
-/// \file test_wall_friction.cpp
+/// \file wall_friction_test.cpp
 /// Friction at the walls set apart from the grains' (ContactLaw::wall_friction):
 /// a sphere launched sliding along the floor decelerates at μ_w g while it
 /// slides and then rolls at 5/7 of its launch speed (the rigid-sphere answer:

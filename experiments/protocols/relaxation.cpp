@@ -1,4 +1,4 @@
-#include "experiments/relaxation.hpp"
+#include "experiments/protocols/relaxation.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "core/quat.hpp"
 #include "core/rng.hpp"
 #include "core/superellipsoid.hpp"
-#include "experiments/relaxation.hpp"
+#include "experiments/protocols/relaxation.hpp"
 
 namespace jamlab::experiments {
 

@@ -1,4 +1,4 @@
-#include "experiments/campaign.hpp"
+#include "experiments/protocols/campaign.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -11,7 +11,7 @@
 #include "analysis/contacts.hpp"
 #include "analysis/packing.hpp"
 #include "core/rng.hpp"
-#include "experiments/sedimentation.hpp"
+#include "experiments/protocols/sedimentation.hpp"
 
 namespace jamlab::experiments {
 
