@@ -32,9 +32,12 @@ TEST(Crash, RandomSigkillInstants) {
   }
   std::printf("%d passed, %d failed (%d killed before step 0 was reported, %d after step 1 or later)\n", passed,
               trials - passed, before_create, mid_campaign);
-  // Not vacuous: most kills land while steps are being appended (3 in 4 are
-  // timed from the first commit), some during start-up and create.
-  EXPECT_GE(mid_campaign, trials / 2);
+  // Not vacuous: kills land while steps are being appended (3 in 4 are timed
+  // from the first commit), some during start-up and create. How many land
+  // after step 1 depends on how long a step takes against the 150 ms window:
+  // 12 to 20 of 32 under ASan or a loaded machine, so the floor is a quarter.
+  EXPECT_GE(mid_campaign, trials / 4);
+  EXPECT_GE(before_create, 1);
 }
 
 TEST(Crash, EveryCommitPoint) {
