@@ -111,19 +111,23 @@ Field boolean(const std::string& name, bool& ref, const std::string& doc) {
   return f;
 }
 
-Field choice(const std::string& name, std::string& ref, const std::string& doc, std::vector<std::string> options) {
+/// One of `options`, read and written by its config name (name_of).
+template <class Enum>
+Field choice(const std::string& name, Enum& ref, const std::string& doc, std::vector<Enum> options) {
   Field f{name, doc, {}, {}, {}};
   f.read = [&ref, options](const json& v, const std::string& path) {
     if (!v.is_string()) fail(path, "expected a string, got " + std::string(v.type_name()));
     const std::string s = v.get<std::string>();
-    if (std::find(options.begin(), options.end(), s) == options.end()) {
-      std::string all;
-      for (const auto& o : options) all += (all.empty() ? "" : ", ") + ("\"" + o + "\"");
-      fail(path, "\"" + s + "\" is not one of " + all);
-    }
-    ref = s;
+    for (const Enum o : options)
+      if (name_of(o) == s) {
+        ref = o;
+        return;
+      }
+    std::string all;
+    for (const Enum o : options) all += (all.empty() ? "" : ", ") + ("\"" + name_of(o) + "\"");
+    fail(path, "\"" + s + "\" is not one of " + all);
   };
-  f.write = [&ref] { return json(ref); };
+  f.write = [&ref] { return json(name_of(ref)); };
   return f;
 }
 
@@ -204,7 +208,7 @@ std::vector<Field> config_fields(Config& c) {
                     integer("count", c.grains.count, "number of grains N", 1, 10'000'000),
                     number("radius", c.grains.radius, "sphere radius [m]", 0, kInf, true),
                     number("density", c.grains.density, "grain density [kg/m^3]", 0, kInf, true),
-                    choice("shape", c.grains.shape, "\"sphere\" or \"superellipsoid\"", {"sphere", "superellipsoid"}),
+                    choice("shape", c.grains.shape, "\"sphere\" or \"superellipsoid\"", {Shape::Sphere, Shape::Superellipsoid}),
                     vec3("semi_axes", c.grains.semi_axes,
                          "superellipsoid semi-axes (a, b, c) along body x, y, z [m] (shape superellipsoid)"),
                     number("exponent", c.grains.exponent, "superellipsoid exponent m (2: ellipsoid; shape superellipsoid)",
@@ -215,7 +219,7 @@ std::vector<Field> config_fields(Config& c) {
               [&c] {
                 return std::vector<Field>{
                     choice("kind", c.container.kind, "\"cylinder\" or \"periodic_box\" (periodic in x and y)",
-                           {"cylinder", "periodic_box"}),
+                           {ContainerKind::Cylinder, ContainerKind::PeriodicBox}),
                     number("radius", c.container.radius, "cylinder radius [m]", 0, kInf, true),
                     number("size_x", c.container.size_x, "periodic box edge in x [m]", 0, kInf, true),
                     number("size_y", c.container.size_y, "periodic box edge in y [m]", 0, kInf, true),
@@ -290,7 +294,7 @@ std::vector<Field> config_fields(Config& c) {
                                    "insertion lattice: \"cubic\" or \"staggered\" (odd layers offset by half a "
                                    "site, ~1.4x denser: a shorter column, but it biases loose ellipsoid "
                                    "packings; docs/physics.md)",
-                                   {"cubic", "staggered"}));
+                                   {Lattice::Cubic, Lattice::Staggered}));
                 v.push_back(number("max_time", c.preparation.max_time, "settling time limit [s]", 0, kInf, true));
                 v.push_back(number("check_interval", c.preparation.check_interval, "certificate check period [s]",
                                    0, kInf, true));
@@ -309,7 +313,7 @@ std::vector<Field> config_fields(Config& c) {
                       choice("rule", c.campaign.selection.rule,
                              "\"uniform\": any grain; \"bulk\": centre in the bulk region; \"contact_number\": "
                              "grains with z = contact_number",
-                             {"uniform", "bulk", "contact_number"}),
+                             {SelectionRule::Uniform, SelectionRule::Bulk, SelectionRule::ContactNumber}),
                       integer("contact_number", c.campaign.selection.contact_number,
                               "z for rule contact_number", 0, 64),
                   };
@@ -343,10 +347,10 @@ void cross_checks(const Config& c) {
     if (!why.empty()) fail("grains.semi_axes", why);
   }
   const double rb = bounding_radius(c.grains);
-  if (c.container.kind == "cylinder" && c.container.radius <= 2.0 * rb)
+  if (c.container.kind == ContainerKind::Cylinder && c.container.radius <= 2.0 * rb)
     fail("container.radius", "cylinder radius " + fmt(c.container.radius) +
                                  " m is too small for grains of (bounding) radius " + fmt(rb) + " m");
-  if (c.container.kind == "periodic_box") {
+  if (c.container.kind == ContainerKind::PeriodicBox) {
     const double need = 3.0 * 2.0 * rb * (1.0 + c.integration.skin_fraction);
     if (c.container.size_x < need || c.container.size_y < need)
       fail("container.size_x", "periodic box edges must be at least " + fmt(need) +
@@ -360,7 +364,22 @@ void cross_checks(const Config& c) {
 }
 }  // namespace
 
-bool shaped(const GrainsConfig& g) { return g.shape == "superellipsoid"; }
+std::string name_of(Shape s) { return s == Shape::Sphere ? "sphere" : "superellipsoid"; }
+
+std::string name_of(ContainerKind k) { return k == ContainerKind::Cylinder ? "cylinder" : "periodic_box"; }
+
+std::string name_of(Lattice l) { return l == Lattice::Cubic ? "cubic" : "staggered"; }
+
+std::string name_of(SelectionRule r) {
+  switch (r) {
+    case SelectionRule::Uniform: return "uniform";
+    case SelectionRule::Bulk: return "bulk";
+    case SelectionRule::ContactNumber: return "contact_number";
+  }
+  return "uniform";
+}
+
+bool shaped(const GrainsConfig& g) { return g.shape == Shape::Superellipsoid; }
 
 double bounding_radius(const GrainsConfig& g) {
   if (!shaped(g)) return g.radius;
@@ -389,8 +408,9 @@ std::string describe_grains(const GrainsConfig& g) {
 }
 
 std::string describe_container(const ContainerConfig& c) {
-  if (c.kind == "periodic_box") return c.kind + " " + short_number(c.size_x) + " x " + short_number(c.size_y) + " m";
-  return c.kind + " R = " + short_number(c.radius) + " m";
+  if (c.kind == ContainerKind::PeriodicBox)
+    return name_of(c.kind) + " " + short_number(c.size_x) + " x " + short_number(c.size_y) + " m";
+  return name_of(c.kind) + " R = " + short_number(c.radius) + " m";
 }
 
 core::GrainSpec grain_spec(const GrainsConfig& g) {
@@ -539,7 +559,7 @@ core::Scene scene_for(const Config& c, const PhaseMedium& m) {
   sc.integration = c.integration;
   sc.threads = c.threads;
   sc.walls.push_back(core::Wall::floor(0.0));
-  if (c.container.kind == "cylinder") {
+  if (c.container.kind == ContainerKind::Cylinder) {
     sc.walls.push_back(core::Wall::cylinder(c.container.radius));
   } else {
     sc.periodic.x = sc.periodic.y = true;

@@ -20,12 +20,31 @@ class ConfigError : public std::runtime_error {
   explicit ConfigError(const std::string& msg) : std::runtime_error(msg) {}
 };
 
+/// Grain shapes.
+enum class Shape { Sphere, Superellipsoid };
+/// Containers; every one has a floor at z = 0.
+enum class ContainerKind { Cylinder, PeriodicBox };
+/// Insertion lattices of the preparation.
+enum class Lattice { Cubic, Staggered };
+/// Rules choosing the grain a removal takes.
+enum class SelectionRule { Uniform, Bulk, ContactNumber };
+
+/// The config's (JSON) name of a shape: "sphere" or "superellipsoid". The
+/// stored config and every message spell the kinds this way.
+std::string name_of(Shape s);
+/// The config's name of a container kind: "cylinder" or "periodic_box".
+std::string name_of(ContainerKind k);
+/// The config's name of a lattice: "cubic" or "staggered".
+std::string name_of(Lattice l);
+/// The config's name of a rule: "uniform", "bulk" or "contact_number".
+std::string name_of(SelectionRule r);
+
 /// The grains: monodisperse spheres or superellipsoids.
 struct GrainsConfig {
   std::int64_t count = 500;   ///< number of grains N
   double radius = 0.005;      ///< sphere radius [m] (1 cm diameter, see docs/physics.md); unused for superellipsoids
   double density = 2700.0;    ///< ρ_p [kg/m³] (the paper's)
-  std::string shape = "sphere"; ///< "sphere" or "superellipsoid"
+  Shape shape = Shape::Sphere; ///< sphere or superellipsoid
   /// Superellipsoid semi-axes (a, b, c) along body x, y, z [m]; the default is
   /// the paper's prolate grain, aspect ratio a/c = 0.7, long axis 1 cm.
   core::Vec3 semi_axes{0.0035, 0.0035, 0.005};
@@ -47,7 +66,7 @@ std::string describe_grains(const GrainsConfig& g);
 
 /// The container.
 struct ContainerConfig {
-  std::string kind = "cylinder";  ///< "cylinder" (with a floor) or "periodic_box" (x, y periodic, with a floor)
+  ContainerKind kind = ContainerKind::Cylinder;  ///< a cylinder, or a box periodic in x and y
   double radius = 0.04;           ///< cylinder radius [m]
   double size_x = 0.1;            ///< periodic box edge in x [m]
   double size_y = 0.1;            ///< periodic box edge in y [m]
@@ -73,7 +92,7 @@ struct PreparationConfig {
   /// Insertion lattice: "cubic" (simple cubic, the default and the rule of
   /// ledgers written before the key existed) or "staggered" (odd layers
   /// offset by half a site, ~1.4 times denser, so a shorter settling column).
-  std::string lattice = "cubic";
+  Lattice lattice = Lattice::Cubic;
   double max_time = 4.0;             ///< settling time limit [s]
   double check_interval = 0.01;      ///< certificate check period [s]
   /// Wall seconds between checkpoints of a preparation in progress, saved in
@@ -84,7 +103,7 @@ struct PreparationConfig {
 
 /// Which grain a removal takes.
 struct SelectionConfig {
-  std::string rule = "uniform";  ///< "uniform" (any present grain), "bulk" (centre in the bulk region), "contact_number"
+  SelectionRule rule = SelectionRule::Uniform;  ///< any present grain, centre in the bulk region, or z = contact_number
   std::int64_t contact_number = 4; ///< z for rule "contact_number"
 };
 

@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 
 DumpBox dump_box(const core::GrainState& s, const Config& c, const ledger::Box& lb) {
   DumpBox b;
-  if (c.container.kind == "periodic_box") {
+  if (c.container.kind == ContainerKind::PeriodicBox) {
     b.periodic = {true, true, false};
     const bool recorded = lb.periodic[0] && lb.periodic[1];
     // The engine's periodic box is centred on the axis (scene_for); a box

@@ -176,7 +176,7 @@ SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Config& 
 
 std::string pov_scene(const SceneInput& in, const RenderOptions& o) {
   const auto& g = in.grains;
-  const bool box = in.container == "periodic_box";
+  const bool box = in.container == ContainerKind::PeriodicBox;
   const double half_w = box ? 0.5 * in.size_x : in.container_radius;
   const double half_d = box ? 0.5 * in.size_y : in.container_radius;
   const double top = std::max(in.frame_top, 1e-9);

@@ -96,7 +96,7 @@ struct SceneInput {
   core::GrainState grains;                 ///< the state
   std::vector<GrainShape> shapes;          ///< one per grain
   std::vector<double> value;               ///< per grain: z, |displacement| [m] or height [m]
-  std::string container = "cylinder";      ///< config container kind
+  ContainerKind container = ContainerKind::Cylinder;  ///< the config's container kind
   double container_radius = 0;             ///< cylinder radius [m]
   double size_x = 0, size_y = 0;           ///< periodic box edges [m]
   double frame_top = 0;                    ///< height the camera frames up to [m]

@@ -237,7 +237,7 @@ Series load_series(const fs::path& dir) {
   double config_lx = 0, config_ly = 0;  // periodic edges from the config (the campaign records no ledger Box)
   try {
     const Config c = parse_stored_config(led.config());
-    if (c.container.kind == "periodic_box") {
+    if (c.container.kind == ContainerKind::PeriodicBox) {
       config_lx = c.container.size_x;
       config_ly = c.container.size_y;
     }
@@ -250,7 +250,7 @@ Series load_series(const fs::path& dir) {
                   static_cast<long long>(c.grains.count), describe_grains(c.grains).c_str(), c.grains.density,
                   describe_container(c.container).c_str(), c.preparation.medium.friction, c.preparation.medium.viscosity,
                   static_cast<long long>(c.campaign.removals), c.campaign.medium.friction,
-                  c.campaign.medium.viscosity, c.campaign.selection.rule.c_str(), c.contact.kn, c.contact.restitution);
+                  c.campaign.medium.viscosity, name_of(c.campaign.selection.rule).c_str(), c.contact.kn, c.contact.restitution);
     s.provenance.push_back(b);
     s.provenance.push_back("seed: " + std::to_string(c.seed) + " (insertion and removal streams; removal counter offset " +
                            std::to_string(c.campaign.rng_step_offset) + ")");

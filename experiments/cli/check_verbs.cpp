@@ -160,7 +160,7 @@ int verb_inspect(const std::string& dir, bool as_json) {
               static_cast<long long>(c.grains.count), describe_grains(c.grains).c_str(),
               describe_container(c.container).c_str(),
               static_cast<long long>(c.campaign.removals), c.campaign.medium.friction, c.campaign.medium.viscosity,
-              c.campaign.selection.rule.c_str(), static_cast<unsigned long long>(c.seed));
+              name_of(c.campaign.selection.rule).c_str(), static_cast<unsigned long long>(c.seed));
   std::printf("%5s %6s %8s %3s %8s %8s %10s %6s %9s %4s  %s\n", "step", "grains", "removed", "z", "phi_bef",
               "phi_aft", "D_avg/R", "Z", "relax", "ok", "state hash");
   for (std::int64_t k = 0; k < led.steps(); ++k) {

@@ -87,7 +87,7 @@ std::string ledger_config_json(const Config& c_in) {
 
 ledger::Box ledger_box(const Config& c) {
   ledger::Box b;
-  if (c.container.kind == "periodic_box") {
+  if (c.container.kind == ContainerKind::PeriodicBox) {
     const core::Scene sc = scene_for(c, c.campaign.medium);
     b.periodic = {true, true, false};
     b.lower = {sc.periodic.x_lo, sc.periodic.y_lo, 0.0};
@@ -102,7 +102,7 @@ analysis::MeasureOptions measure_options(const Config& c) {
   o.margin = c.measure.bulk_margin_diameters * 2.0 * equal_volume_radius(c.grains);
   o.margin_diameters = c.measure.bulk_margin_diameters;
   o.constrained_contacts = c.stability.constrained_contacts;
-  if (c.container.kind == "periodic_box") {
+  if (c.container.kind == ContainerKind::PeriodicBox) {
     o.period_x = c.container.size_x;
     o.period_y = c.container.size_y;
   }
@@ -154,12 +154,12 @@ SedimentationSpec sedimentation_spec(const Config& c) {
     spec.exponent = c.grains.exponent;
   }
   spec.container_radius = c.container.radius;
-  spec.periodic_box = c.container.kind == "periodic_box";
+  spec.periodic_box = c.container.kind == ContainerKind::PeriodicBox;
   spec.box_x = c.container.size_x;
   spec.box_y = c.container.size_y;
   spec.lattice_gap = c.preparation.lattice_gap;
   spec.jitter = c.preparation.jitter;
-  spec.staggered = c.preparation.lattice == "staggered";
+  spec.staggered = c.preparation.lattice == Lattice::Staggered;
   spec.seed = c.seed;
   return spec;
 }
@@ -224,12 +224,12 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
 
 std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k, const std::vector<std::int32_t>& z) {
   const auto& s = e.grains();
-  const auto& rule = c.campaign.selection.rule;
+  const SelectionRule rule = c.campaign.selection.rule;
   std::vector<std::size_t> candidates;
-  if (rule == "uniform") {
+  if (rule == SelectionRule::Uniform) {
     candidates.resize(s.size());
     for (std::size_t i = 0; i < s.size(); ++i) candidates[i] = i;
-  } else if (rule == "bulk") {
+  } else if (rule == SelectionRule::Bulk) {
     const analysis::BulkRegion b = bulk_region(s, c);
     for (std::size_t i = 0; i < s.size(); ++i)
       if (b.contains(s.position[i])) candidates.push_back(i);
@@ -238,7 +238,7 @@ std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k,
       if (z[i] == c.campaign.selection.contact_number) candidates.push_back(i);
   }
   if (candidates.empty())
-    throw std::runtime_error("step " + std::to_string(k) + ": no grain matches the selection rule \"" + rule + "\"");
+    throw std::runtime_error("step " + std::to_string(k) + ": no grain matches the selection rule \"" + name_of(rule) + "\"");
   // Counter (step, 0, 0): the draw depends on the step number only, not on
   // how the run got there (resume, branch with rng_step_offset).
   const core::CounterRng rng(c.seed, core::RngPurpose::Removal);

@@ -57,10 +57,10 @@ TEST(Examples, EveryExampleConfigParses) {
     const json j = json::parse(read_text(f));
     EXPECT_EQ(c.seed, raw<std::uint64_t>(j, "seed", defaults.seed));
     EXPECT_EQ(c.grains.count, raw<std::int64_t>(j, "grains.count", defaults.grains.count));
-    EXPECT_EQ(c.grains.shape, raw<std::string>(j, "grains.shape", defaults.grains.shape));
+    EXPECT_EQ(ex::name_of(c.grains.shape), raw<std::string>(j, "grains.shape", ex::name_of(defaults.grains.shape)));
     EXPECT_EQ(c.campaign.removals, raw<std::int64_t>(j, "campaign.removals", defaults.campaign.removals));
     EXPECT_EQ(c.campaign.medium.friction, raw<double>(j, "campaign.friction", defaults.campaign.medium.friction));
-    EXPECT_EQ(c.container.kind, raw<std::string>(j, "container.kind", defaults.container.kind));
+    EXPECT_EQ(ex::name_of(c.container.kind), raw<std::string>(j, "container.kind", ex::name_of(defaults.container.kind)));
     // The parser is strict: the same file with one unknown key is refused,
     // so a config that parses here is one jamlab reads as written.
     json spoiled = j;

@@ -68,7 +68,7 @@ Judged judge(const std::string& text) {
     // few grains there are (Robustness.WideContainer... documents
     // it), so the set-up is only run for layers of under ~1e5 sites and at
     // most 3000 grains: the fuzzer stays fast and within memory.
-    const double per_side = c.container.kind == "cylinder" ? 2 * c.container.radius / (2 * c.grains.radius)
+    const double per_side = c.container.kind == experiments::ContainerKind::Cylinder ? 2 * c.container.radius / (2 * c.grains.radius)
                                                             : std::max(c.container.size_x, c.container.size_y) /
                                                                   (2 * c.grains.radius);
     if (!j.has_from && c.grains.count <= 3000 && per_side < 300) {

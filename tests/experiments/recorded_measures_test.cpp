@@ -38,7 +38,7 @@ experiments::Config small_campaign() {
   c.threads = 1;
   c.grains.count = 80;
   c.grains.radius = 0.005;
-  c.container.kind = "periodic_box";
+  c.container.kind = experiments::ContainerKind::PeriodicBox;
   c.container.size_x = 0.04;
   c.container.size_y = 0.04;
   c.preparation.max_time = 1.0;

@@ -44,7 +44,7 @@ render::SceneInput two_grains() {
   in.shapes[1].east_west = 0.5;
   in.shapes[1].north_south = 0.8;
   in.value = {3, 5};
-  in.container = "cylinder";
+  in.container = experiments::ContainerKind::Cylinder;
   in.container_radius = 0.015;
   in.frame_top = 0.012;
   in.title = "two grains";
