@@ -2,31 +2,39 @@
 
 #include <nlohmann/json.hpp>
 
-#include <bit>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <unistd.h>
 
 #include "analysis/step_measures.hpp"
+#include "ledger/record_fields.hpp"
 
 namespace jamlab::experiments {
 
 namespace fs = std::filesystem;
 
 namespace {
-constexpr const char* kCsvHeader =
-    "step,grains,removed_id,removed_z,phi_before,phi_after,displacement_avg,mean_z,chi_theta,chi_theta_normalised,s2,"
-    "q_eigenvalue_1,q_eigenvalue_2,q_eigenvalue_3,displacement_avg_constrained";
-/// The header of format 2 (before displacement_avg_constrained): still read, the missing column is then NaN.
-constexpr const char* kCsvHeaderV2 =
-    "step,grains,removed_id,removed_z,phi_before,phi_after,displacement_avg,mean_z,chi_theta,chi_theta_normalised,s2,"
-    "q_eigenvalue_1,q_eigenvalue_2,q_eigenvalue_3";
-/// The header of format 1 (before the orientation columns): still read, the
-/// missing columns are then NaN.
-constexpr const char* kCsvHeaderV1 =
-    "step,grains,removed_id,removed_z,phi_before,phi_after,displacement_avg,mean_z,chi_theta";
+/// The sidecar's columns (ledger::visit_measure_fields), and the counts of
+/// them that older formats hold: format 1 ends at chi_theta, format 2 at
+/// q_eigenvalue_3; they are still read, the missing columns then NaN / -1.
+std::vector<std::string> columns() {
+  std::vector<std::string> c;
+  ledger::StepRecord r;
+  ledger::visit_measure_fields([&](const char* name, const auto&) { c.emplace_back(name); }, r);
+  return c;
+}
+constexpr std::size_t kColumnsV1 = 9, kColumnsV2 = 14;
+
+std::string header(std::size_t n) {
+  const auto c = columns();
+  std::string h;
+  for (std::size_t i = 0; i < n && i < c.size(); ++i) h += (i ? "," : "") + c[i];
+  return h;
+}
 
 void write_whole(const fs::path& p, const std::string& text) {
   const fs::path tmp = p.string() + ".tmp-" + std::to_string(::getpid());
@@ -49,39 +57,19 @@ std::string g17(double v) {
 
 StepMeasures measures_of(const ledger::StepRecord& r) {
   StepMeasures m;
-  m.step = r.step;
-  m.grains = r.grains;
-  m.removed_id = r.removed_id;
-  m.removed_z = r.removed_z;
-  m.phi_before = r.phi_before;
-  m.phi_after = r.phi_after;
-  m.displacement_avg = r.displacement_avg;
-  m.displacement_avg_constrained = r.displacement_avg_constrained;
-  m.mean_z = r.mean_z;
-  m.chi_theta = r.chi_theta;
-  m.chi_theta_normalised = r.chi_theta_normalised;
-  m.s2 = r.s2;
-  m.q_eigenvalues = r.q_eigenvalues;
+  ledger::visit_measure_fields([](const char*, auto& to, const auto& from) { to = from; }, m, r);
   return m;
 }
 
 std::string measures_difference(const StepMeasures& a, const StepMeasures& b) {
-  auto same = [](double x, double y) { return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y); };
-  if (a.step != b.step) return "step";
-  if (a.grains != b.grains) return "grains";
-  if (a.removed_id != b.removed_id) return "removed_id";
-  if (a.removed_z != b.removed_z) return "removed_z";
-  if (!same(a.phi_before, b.phi_before)) return "phi_before";
-  if (!same(a.phi_after, b.phi_after)) return "phi_after";
-  if (!same(a.displacement_avg, b.displacement_avg)) return "displacement_avg";
-  if (!same(a.mean_z, b.mean_z)) return "mean_z";
-  if (!same(a.chi_theta, b.chi_theta)) return "chi_theta";
-  if (!same(a.chi_theta_normalised, b.chi_theta_normalised)) return "chi_theta_normalised";
-  if (!same(a.s2, b.s2)) return "s2";
-  for (int j = 0; j < 3; ++j)
-    if (!same(a.q_eigenvalues[j], b.q_eigenvalues[j])) return "q_eigenvalue_" + std::to_string(j + 1);
-  if (!same(a.displacement_avg_constrained, b.displacement_avg_constrained)) return "displacement_avg_constrained";
-  return {};
+  std::string first;
+  // Bitwise (NaN equals NaN when the bits agree); the fields are int64 or double.
+  ledger::visit_measure_fields(
+      [&](const char* name, const auto& x, const auto& y) {
+        if (first.empty() && std::memcmp(&x, &y, sizeof x) != 0) first = name;
+      },
+      a, b);
+  return first;
 }
 
 fs::path sidecar_dir(const fs::path& ledger_dir) { return ledger_dir / "analysis"; }
@@ -103,9 +91,13 @@ std::optional<Sidecar> read_sidecar(const fs::path& ledger_dir) {
   }
   std::ifstream in(csv);
   std::string line;
-  if (!std::getline(in, line) || (line != kCsvHeader && line != kCsvHeaderV2 && line != kCsvHeaderV1))
-    throw std::runtime_error(csv.string() + " line 1: expected the header \"" + std::string(kCsvHeader) + "\"");
-  const std::size_t fields = line == kCsvHeader ? 15 : line == kCsvHeaderV2 ? 14 : 9;
+  const std::size_t all = columns().size();
+  std::size_t fields = 0;
+  if (std::getline(in, line))
+    for (const std::size_t n : {all, kColumnsV2, kColumnsV1})
+      if (line == header(n)) fields = n;
+  if (fields == 0)
+    throw std::runtime_error(csv.string() + " line 1: expected the header \"" + header(all) + "\"");
   for (int n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     std::vector<std::string> f;
@@ -115,21 +107,16 @@ std::optional<Sidecar> read_sidecar(const fs::path& ledger_dir) {
     StepMeasures m;
     try {
       if (f.size() != fields) throw std::invalid_argument("field count");
-      m.step = std::stoll(f[0]);
-      m.grains = std::stoll(f[1]);
-      m.removed_id = std::stoll(f[2]);
-      m.removed_z = std::stoll(f[3]);
-      m.phi_before = std::stod(f[4]);
-      m.phi_after = std::stod(f[5]);
-      m.displacement_avg = std::stod(f[6]);
-      m.mean_z = std::stod(f[7]);
-      m.chi_theta = std::stod(f[8]);
-      if (fields >= 14) {
-        m.chi_theta_normalised = std::stod(f[9]);
-        m.s2 = std::stod(f[10]);
-        for (std::size_t j = 0; j < 3; ++j) m.q_eigenvalues[j] = std::stod(f[11 + j]);
-      }
-      if (fields >= 15) m.displacement_avg_constrained = std::stod(f[14]);
+      std::size_t i = 0;
+      ledger::visit_measure_fields(
+          [&](const char*, auto& v) {
+            if (i < fields) {
+              if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>) v = std::stod(f[i]);
+              else v = std::stoll(f[i]);
+            }
+            ++i;
+          },
+          m);
     } catch (const std::exception&) {
       throw std::runtime_error(csv.string() + " line " + std::to_string(n) + ": expected " + std::to_string(fields) +
                                " numbers, got \"" + line + "\"");
@@ -142,13 +129,19 @@ std::optional<Sidecar> read_sidecar(const fs::path& ledger_dir) {
 void write_sidecar(const fs::path& ledger_dir, const Sidecar& s) {
   const fs::path dir = sidecar_dir(ledger_dir);
   fs::create_directories(dir);
-  std::string csv = std::string(kCsvHeader) + "\n";
-  for (const auto& m : s.rows)
-    csv += std::to_string(m.step) + "," + std::to_string(m.grains) + "," + std::to_string(m.removed_id) + "," +
-           std::to_string(m.removed_z) + "," + g17(m.phi_before) + "," + g17(m.phi_after) + "," +
-           g17(m.displacement_avg) + "," + g17(m.mean_z) + "," + g17(m.chi_theta) + "," + g17(m.chi_theta_normalised) +
-           "," + g17(m.s2) + "," + g17(m.q_eigenvalues[0]) + "," + g17(m.q_eigenvalues[1]) + "," +
-           g17(m.q_eigenvalues[2]) + "," + g17(m.displacement_avg_constrained) + "\n";
+  std::string csv = header(columns().size()) + "\n";
+  for (const auto& m : s.rows) {
+    bool first = true;
+    ledger::visit_measure_fields(
+        [&](const char*, const auto& v) {
+          if (!first) csv += ",";
+          first = false;
+          if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>) csv += g17(v);
+          else csv += std::to_string(v);
+        },
+        m);
+    csv += "\n";
+  }
   nlohmann::json j;
   j["jamlab_sidecar"] = "analysis";
   j["format"] = 3;  // 2: orientation columns after chi_theta; 3: displacement_avg_constrained last
@@ -156,8 +149,7 @@ void write_sidecar(const fs::path& ledger_dir, const Sidecar& s) {
   j["code_revision"] = s.code_revision;
   j["computed_at"] = s.computed_at;
   j["columns"] = nlohmann::json::array();
-  std::stringstream hs(kCsvHeader);
-  for (std::string c; std::getline(hs, c, ',');) j["columns"].push_back(c);
+  for (const auto& c : columns()) j["columns"].push_back(c);
   j["steps"] = nlohmann::json::array();
   for (const auto& m : s.rows) j["steps"].push_back(m.step);
   // The CSV first, the JSON last: a reader needs both, and the JSON's

@@ -18,32 +18,18 @@
 #include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
 #include "ledger/ledger.hpp"
+#include "ledger/record.hpp"
 
 namespace jamlab::experiments {
 
-/// The state-measure fields of one step record, as the sidecar and the
-/// report hold them (NaN: not computed; -1: not recorded). Recorded and
-/// recomputed rows both come from analysis::record_measures, so they compare
-/// bit for bit.
-struct StepMeasures {
-  std::int64_t step = 0;                           ///< step index k
-  std::int64_t grains = 0;                         ///< grains present after the step
-  std::int64_t removed_id = -1;                    ///< id of the removed grain (-1 for step 0)
-  std::int64_t removed_z = -1;                     ///< its contact number before the removal
-  double phi_before = ledger::kNotComputed;        ///< packing fraction before the removal
-  double phi_after = ledger::kNotComputed;         ///< packing fraction after the relaxation
-  double displacement_avg = ledger::kNotComputed;  ///< D_avg / R since the parent step
-  double displacement_avg_constrained = ledger::kNotComputed;  ///< the same over the constrained grains
-  double mean_z = ledger::kNotComputed;            ///< mean contact number Z after the relaxation
-  double chi_theta = ledger::kNotComputed;         ///< χ_θ, eq. 3 as printed (NaN for spheres)
-  double chi_theta_normalised = ledger::kNotComputed;  ///< 2 χ_θ − 1 (NaN for spheres)
-  double s2 = ledger::kNotComputed;                ///< nematic order S2, largest Q eigenvalue (NaN for spheres)
-  std::array<double, 3> q_eigenvalues{ledger::kNotComputed, ledger::kNotComputed,
-                                      ledger::kNotComputed};  ///< Q-tensor eigenvalues, ascending (NaN for spheres)
-  bool operator==(const StepMeasures&) const = default;
-};
+/// The measures of one step as the sidecar and the report hold them: a step
+/// record with only its state-measure fields (ledger::visit_measure_fields)
+/// set, the others left at their defaults (NaN: not computed; -1: not
+/// recorded). Recorded and recomputed rows both come from
+/// analysis::record_measures, so they compare bit for bit.
+using StepMeasures = ledger::StepRecord;
 
-/// The measures a step record holds.
+/// The state-measure fields of a step record.
 StepMeasures measures_of(const ledger::StepRecord& r);
 
 /// Bitwise comparison of two rows (NaN equals NaN): "" when equal, else the first differing field.

@@ -1,8 +1,11 @@
 #pragma once
 /// \file record_fields.hpp
-/// Internal: the one list of step-record fields, visited in a fixed order by
-/// the step-file writer/reader, the index table and record comparison, so the
-/// three can never disagree. Names are the HDF5 attribute / column names.
+/// The lists of step-record fields. detail::visit_record_fields: every field,
+/// visited in a fixed order by the step-file writer/reader, the index table
+/// and record comparison, so the three can never disagree.
+/// visit_measure_fields: the state measures among them, for the analysis
+/// sidecar and the comparison of recorded with recomputed measures. Names
+/// are the HDF5 attribute / column names.
 #include "ledger/record.hpp"
 
 namespace jamlab::ledger::detail {
@@ -61,3 +64,35 @@ void visit_record_fields(F&& f, Rec&... r) {
 }
 
 }  // namespace jamlab::ledger::detail
+
+namespace jamlab::ledger {
+
+/// Call f(name, r.member...) for the record's state measures, in the analysis
+/// sidecar's column order (new columns go last: older sidecars hold a prefix).
+/// These are the fields analysis::record_measures writes from a measured
+/// state, and `jamlab analyse` recomputes; with step and grains to identify
+/// the row. Members are std::int64_t or double. Every other field is
+/// recorded by the protocol, not a state measure: the hashes and counts
+/// filled by append, the timing, the certificate and its window_* fields
+/// (they come from the relaxation's dynamics, which a stored state does not
+/// hold), the RNG key and the build strings.
+template <class F, class... Rec>
+void visit_measure_fields(F&& f, Rec&... r) {
+  f("step", r.step...);
+  f("grains", r.grains...);
+  f("removed_id", r.removed_id...);
+  f("removed_z", r.removed_z...);
+  f("phi_before", r.phi_before...);
+  f("phi_after", r.phi_after...);
+  f("displacement_avg", r.displacement_avg...);
+  f("mean_z", r.mean_z...);
+  f("chi_theta", r.chi_theta...);
+  f("chi_theta_normalised", r.chi_theta_normalised...);
+  f("s2", r.s2...);
+  f("q_eigenvalue_1", r.q_eigenvalues[0]...);
+  f("q_eigenvalue_2", r.q_eigenvalues[1]...);
+  f("q_eigenvalue_3", r.q_eigenvalues[2]...);
+  f("displacement_avg_constrained", r.displacement_avg_constrained...);
+}
+
+}  // namespace jamlab::ledger
