@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "analysis/packing.hpp"
@@ -9,6 +10,88 @@
 namespace jamlab::experiments::exporting {
 
 namespace fs = std::filesystem;
+
+namespace {
+/// Write `text` to `out` whole, then rename it into place, like every ledger output.
+void write_whole(const fs::path& out, const std::string& text) {
+  const fs::path tmp = out.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.close();
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, out);
+}
+
+/// An XDMF HyperSlab selecting frame 0 of an H5MD time-dependent element
+/// (value[1][N](x width)) as an N(x width) array.
+std::string slab(const std::string& file, const std::string& element, std::int64_t n, int width,
+                 const char* number_type, int precision) {
+  std::ostringstream o;
+  const std::string out_dims = width > 1 ? std::to_string(n) + " " + std::to_string(width) : std::to_string(n);
+  const std::string in_dims = "1 " + out_dims;
+  o << "        <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << out_dims << "\" Type=\"HyperSlab\">\n";
+  if (width > 1)
+    o << "          <DataItem Dimensions=\"3 3\" Format=\"XML\">0 0 0  1 1 1  1 " << n << " " << width
+      << "</DataItem>\n";
+  else
+    o << "          <DataItem Dimensions=\"3 2\" Format=\"XML\">0 0  1 1  1 " << n << "</DataItem>\n";
+  o << "          <DataItem Dimensions=\"" << in_dims << "\" NumberType=\"" << number_type << "\" Precision=\""
+    << precision << "\" Format=\"HDF\">" << file << ":/particles/grains/" << element << "/value</DataItem>\n";
+  o << "        </DataItem>\n";
+  return o.str();
+}
+
+std::string attribute(const std::string& name, const char* type, const std::string& data) {
+  return "      <Attribute Name=\"" + name + "\" AttributeType=\"" + type + "\" Center=\"Node\">\n" + data +
+         "      </Attribute>\n";
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '&') o += "&amp;";
+    else if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+}  // namespace
+
+void write_xdmf(const ledger::Ledger& led, const fs::path& out, std::int64_t first, std::int64_t last) {
+  if (first < 0 || last >= led.steps() || last < first)
+    throw std::invalid_argument("xdmf: steps " + std::to_string(first) + ".." + std::to_string(last) +
+                                " are not within the ledger's 0.." + std::to_string(led.steps() - 1));
+  const fs::path base = fs::absolute(out).parent_path();
+  std::ostringstream x;
+  x.precision(17);
+  x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n  <Domain>\n"
+    << "    <Grid Name=\"" << xml_escape(led.dir().filename().string())
+    << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::int64_t k = first; k <= last; ++k) {
+    const ledger::StepLayout l = led.step_layout(k);
+    const std::string file = xml_escape(fs::proximate(fs::absolute(l.file), base).string());
+    const std::int64_t n = l.grains;
+    x << "    <Grid Name=\"step_" << k << "\" GridType=\"Uniform\">\n"
+      << "      <Time Value=\"" << l.time << "\"/>\n"
+      << "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
+      << "      <Geometry GeometryType=\"XYZ\">\n"
+      << slab(file, "position", n, 3, "Float", 8) << "      </Geometry>\n";
+    x << attribute("id", "Scalar", slab(file, "id", n, 1, "Int", 8));
+    x << attribute("radius", "Scalar", slab(file, "radius", n, 1, "Float", 8));
+    x << attribute("orientation", "Matrix", slab(file, "orientation", n, 4, "Float", 8));
+    x << attribute("velocity", "Vector", slab(file, "velocity", n, 3, "Float", 8));
+    x << attribute("angular_velocity", "Vector", slab(file, "angular_velocity", n, 3, "Float", 8));
+    if (l.has_contact_number) x << attribute("contact_number", "Scalar", slab(file, "contact_number", n, 1, "Int", 4));
+    if (l.has_displacement) x << attribute("displacement", "Vector", slab(file, "displacement", n, 3, "Float", 8));
+    x << "    </Grid>\n";
+  }
+  x << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  write_whole(out, x.str());
+}
 
 DumpBox dump_box(const core::GrainState& s, const Config& c, const ledger::Box& lb) {
   DumpBox b;
@@ -74,7 +157,7 @@ Format parse_format(const std::string& s) {
 void export_step(const ledger::Ledger& led, std::int64_t k, const Config& c, Format format, const fs::path& out,
                  const render::RenderOptions& o) {
   if (format == Format::Xdmf) {
-    led.write_xdmf(out, k, k);
+    write_xdmf(led, out, k, k);
     return;
   }
   std::string text;
@@ -84,14 +167,7 @@ void export_step(const ledger::Ledger& led, std::int64_t k, const Config& c, For
   } else {
     text = render::pov_scene(render::scene_input(led, k, c, o.colour), o);
   }
-  const fs::path tmp = out.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.close();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, out);
+  write_whole(out, text);
 }
 
 }  // namespace jamlab::experiments::exporting

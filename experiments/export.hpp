@@ -1,8 +1,8 @@
 #pragma once
 /// \file export.hpp
-/// `jamlab export`: one step of a ledger for other programs — XDMF for
-/// ParaView (the ledger's own writer), a LAMMPS dump for OVITO, the POV-Ray
-/// scene of `jamlab render`.
+/// The export formats, over the ledger's read API: XDMF for ParaView, a
+/// LAMMPS dump for OVITO, the POV-Ray scene of `jamlab render`; and
+/// `jamlab export`, one step of a ledger in one of them.
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -40,6 +40,14 @@ inline constexpr const char* kDumpColumns =
 /// exponents (1 1 for spheres and ellipsoids; OVITO's Superquadric Roundness).
 std::string lammps_dump(const core::GrainState& s, const std::vector<render::GrainShape>& shapes,
                         std::int64_t timestep, const DumpBox& box);
+
+/// Write an XDMF 2 file `out` (its folder must exist) for steps first..last
+/// so ParaView's Xdmf reader opens the step files directly: points at
+/// particles/grains/position with radius, orientation, velocity, angular
+/// velocity, id, and contact number / displacement where stored. Paths in it
+/// are relative to `out`'s folder. Throws std::invalid_argument for a range
+/// the ledger does not hold.
+void write_xdmf(const ledger::Ledger& led, const std::filesystem::path& out, std::int64_t first, std::int64_t last);
 
 /// The export formats.
 enum class Format { Xdmf, LammpsDump, Pov };

@@ -19,7 +19,6 @@ add_library(jamlab_ledger
   ledger_file.cpp
   step_file.cpp
   index.cpp
-  xdmf.cpp
   frames.cpp
   ledger.cpp
   ledger_open.cpp

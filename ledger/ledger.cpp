@@ -259,6 +259,15 @@ StepRecord Ledger::read_record(std::int64_t k) const {
   return detail::read_step_record(impl_->step_path(k), impl_->dir.string() + "/" + Impl::step_display(k), id);
 }
 
+StepLayout Ledger::step_layout(std::int64_t k) const {
+  if (!impl_) throw Error(ErrorKind::Usage, "step_layout on a closed ledger");
+  impl_->check_step(k);
+  detail::StepIdentity id;
+  const StepRecord r =
+      detail::read_step_record(impl_->step_path(k), impl_->dir.string() + "/" + Impl::step_display(k), id);
+  return {impl_->step_path(k), r.grains, r.time, id.has_contact_number, id.has_displacement};
+}
+
 const StepRecord& Ledger::summary(std::int64_t k) const {
   if (!impl_) throw Error(ErrorKind::Usage, "summary on a closed ledger");
   impl_->check_step(k);

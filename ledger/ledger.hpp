@@ -55,6 +55,17 @@ struct ReplayStart {
 };
 
 /// A ledger opened for reading or writing. Move-only; the destructor releases the lock.
+/// A step file and what it holds, for formats that reference its datasets
+/// (ledger-format.md: each per-grain array is particles/grains/NAME/value,
+/// one frame of `grains` rows).
+struct StepLayout {
+  std::filesystem::path file;       ///< the step file
+  std::int64_t grains = 0;          ///< rows of every per-grain array
+  double time = 0;                  ///< simulated time of the state [s]
+  bool has_contact_number = false;  ///< particles/grains/contact_number is stored
+  bool has_displacement = false;    ///< particles/grains/displacement is stored
+};
+
 class Ledger {
  public:
   /// Create a new ledger folder `dir` (it must not exist, or be an empty
@@ -129,10 +140,10 @@ class Ledger {
   /// This ledger, then its parent, grandparent, ... back to the root.
   std::vector<LineageEntry> lineage() const;
 
-  /// Write an XDMF sidecar `out` (folder must exist) for steps first..last so
-  /// ParaView opens the packing with radius, orientation, velocity, angular
-  /// velocity, id, and contact number / displacement where stored.
-  void write_xdmf(const std::filesystem::path& out, std::int64_t first, std::int64_t last) const;
+  /// Where step k's arrays lie, for export formats that point into the step
+  /// file instead of copying it (XDMF). Reads the record only, after the
+  /// file's seal check.
+  StepLayout step_layout(std::int64_t k) const;
 
   /// The ledger folder.
   const std::filesystem::path& dir() const;

@@ -13,7 +13,7 @@ target_link_libraries(jamlab_ledger_test_support PUBLIC jamlab_ledger)
 add_executable(ledger_crash_harness crash_harness_main.cpp)
 target_link_libraries(ledger_crash_harness PRIVATE jamlab_ledger_test_support)
 add_executable(ledger_hash_tool ledger_hash_tool.cpp)
-target_link_libraries(ledger_hash_tool PRIVATE jamlab_ledger_test_support)
+target_link_libraries(ledger_hash_tool PRIVATE jamlab_ledger_test_support jamlab_experiments)
 add_executable(ledger_size_probe ledger_size_probe.cpp)
 target_link_libraries(ledger_size_probe PRIVATE jamlab_ledger_test_support jamlab_experiments)
 

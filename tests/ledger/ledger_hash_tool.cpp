@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "experiments/export.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger_test_support.hpp"
 
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
     }
     if (mode == "xdmf" && argc == 5) {
       const Ledger led = Ledger::open(argv[2]);
-      led.write_xdmf(argv[3], 0, std::stoll(argv[4]));
+      experiments::exporting::write_xdmf(led, argv[3], 0, std::stoll(argv[4]));
       return 0;
     }
   } catch (const std::exception& e) {

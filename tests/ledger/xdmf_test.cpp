@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "experiments/export.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger_test_support.hpp"
 
@@ -24,7 +25,12 @@ TEST(Xdmf, OneGridPerStepWithPointData) {
   auto led = Ledger::create(tmp / "x.ledger", "{}", Provenance::current(1), cp, sample_record(0), obs);
   led.append(synthetic_checkpoint(39, 1, 1), sample_record(1));
   led.append(synthetic_checkpoint(38, 1, 2), sample_record(2));
-  led.write_xdmf(tmp / "x.xdmf", 0, 2);
+  const StepLayout l = led.step_layout(2);
+  EXPECT_EQ(l.grains, 38);
+  EXPECT_TRUE(l.has_contact_number == false && l.has_displacement == false);
+  EXPECT_TRUE(led.step_layout(0).has_contact_number);
+  EXPECT_EQ(l.file.filename(), "000002.h5");
+  experiments::exporting::write_xdmf(led, tmp / "x.xdmf", 0, 2);
   std::ifstream f(tmp / "x.xdmf");
   std::stringstream ss;
   ss << f.rdbuf();
@@ -36,7 +42,8 @@ TEST(Xdmf, OneGridPerStepWithPointData) {
   EXPECT_EQ(count(x, "Name=\"contact_number\""), 1u);  // stored with step 0 only
   EXPECT_NE(x.find("x.ledger/steps/000002.h5:/particles/grains/position/value"), std::string::npos);
   EXPECT_NE(x.find("NumberOfElements=\"38\""), std::string::npos);
-  EXPECT_THROW(led.write_xdmf(tmp / "y.xdmf", 1, 5), Error);
+  EXPECT_THROW(experiments::exporting::write_xdmf(led, tmp / "y.xdmf", 1, 5), std::invalid_argument);
+  EXPECT_THROW((void)led.step_layout(3), Error);
 }
 
 }  // namespace
