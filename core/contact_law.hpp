@@ -161,6 +161,15 @@ inline double damping_calibration(double zeta, double tau) {
   return std::exp(tau * tau * (k2 + k3 * tau));
 }
 
+/// C_n [kg/s] of a contact of reduced mass m*: 2 ζ sqrt(k_n m*), times the
+/// calibration at step dt when `calibrated` (the contact corrections), so the
+/// discrete scheme keeps the restitution e.
+inline double contact_damping(const LawConstants& c, double zeta, double mstar, double dt, bool calibrated) {
+  const double cn = c.two_zeta_sqrt_kn * std::sqrt(mstar);
+  if (!calibrated || !(dt > 0.0)) return cn;
+  return cn * damping_calibration(zeta, std::sqrt(c.kn / mstar) * dt);
+}
+
 /// Per-contact constants of the contact events, from the contact's reduced
 /// mass (computed only when an event happens).
 struct EventConstants {

@@ -28,18 +28,12 @@ ForceKernel::ForceKernel(const Scene& scene, double skin, double dt)
   if (scene.periodic.y) ly_ = scene.periodic.y_hi - scene.periodic.y_lo;
 }
 
-double ForceKernel::contact_damping(double mstar) const {
-  const double cn = law_.two_zeta_sqrt_kn * std::sqrt(mstar);
-  if (!scene_.integration.contact_corrections || !(dt_ > 0.0)) return cn;
-  return cn * damping_calibration(zeta_, std::sqrt(law_.kn / mstar) * dt_);
-}
-
 void ForceKernel::refresh_grain_constants(const GrainState& s) {
   const std::size_t n = s.size();
   wall_damping_.resize(n);
   rmin_ = n ? 1e300 : 1.0;
   for (std::size_t k = 0; k < n; ++k) {
-    wall_damping_[k] = contact_damping(s.mass[k]);
+    wall_damping_[k] = contact_damping(law_, zeta_, s.mass[k], dt_, scene_.integration.contact_corrections);
     rmin_ = std::min(rmin_, s.radius[k]);
   }
   shaped_.assign(n, 0);

@@ -347,8 +347,6 @@ class ForceKernel {
   double skin_;
   double dt_;           ///< the time step the damping is calibrated to
   double zeta_ = 0;     ///< damping ratio ζ of the law
-  /// C_n of a contact of reduced mass m* (calibrated to dt_ with the contact corrections).
-  double contact_damping(double mstar) const;
   double lx_ = 0, ly_ = 0;
   std::int64_t builds_ = 0;
   double max_overlap_fraction_ = 0;

@@ -181,7 +181,7 @@ void ForceKernel::build(const GrainState& s) {
   next.damping.resize(total);
   for (std::size_t p = 0; p < total; ++p) {
     const double ma = s.mass[next.i[p]], mb = s.mass[next.j[p]];
-    next.damping[p] = contact_damping(ma * mb / (ma + mb));
+    next.damping[p] = contact_damping(law_, zeta_, ma * mb / (ma + mb), dt_, scene_.integration.contact_corrections);
   }
   next.force.assign(total, Vec3{});
   next.moment.assign(total, Vec3{});

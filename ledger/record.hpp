@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/engine.hpp"
+#include "core/error.hpp"
 #include "core/stability.hpp"
 #include "core/vec3.hpp"
 #include "ledger/state_hash.hpp"
