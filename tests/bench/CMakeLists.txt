@@ -15,7 +15,12 @@ if(benchmark_FOUND)
   # (tests/bench/shape_cost.sh prints the ratios).
   add_executable(jamlab_bench_shapes bench_shapes.cpp)
   target_link_libraries(jamlab_bench_shapes PRIVATE jamlab_experiments benchmark::benchmark)
-else()
+endif()
+# The shape benchmark's packing stepped a fixed number of steps: state hash,
+# time and narrow-phase counters (profiles under callgrind, same-bits checks).
+add_executable(jamlab_shape_steps shape_steps.cpp)
+target_link_libraries(jamlab_shape_steps PRIVATE jamlab_experiments)
+if(NOT benchmark_FOUND)
   message(STATUS "Google Benchmark not found: jamlab_bench_kernel and jamlab_bench_shapes are not built "
                  "(install libbenchmark-dev)")
 endif()

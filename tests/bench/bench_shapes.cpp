@@ -29,30 +29,12 @@
 #include "core/engine.hpp"
 #include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
+#include "tests/bench/shape_scene.hpp"
 
 namespace {
 
 using namespace jamlab;
-
-/// Common time step [s] of every shape.
-constexpr double kDt = 3.0e-6;
-
-/// The config of one shape: 0 sphere, 1 ellipsoid (m = 2), 2 superellipsoid m = 4.
-experiments::Config shape_config(int shape) {
-  const std::string grains =
-      shape == 0 ? R"("grains": {"count": 400, "radius": 0.003941865, "density": 2700})"
-                 : std::string(R"("grains": {"count": 400, "shape": "superellipsoid", "semi_axes": [0.0035, 0.0035, 0.005], "exponent": )") +
-                       (shape == 1 ? "2.0" : "4.0") + R"(, "density": 2700})";
-  const std::string json = std::string("{\"seed\": 11, ") + grains + R"(,
-    "container": {"kind": "periodic_box", "size_x": 0.05, "size_y": 0.05},
-    "contact": {"kn": 1e5, "kt_over_kn": 0.2857142857142857, "restitution": 0.5, "ct_over_cn": 0.5},
-    "integration": {"dt": 3e-6},
-    "preparation": {"friction": 0.5, "viscosity": 0.0, "fluid_density": 0.0, "max_time": 0.3,
-                    "lattice": "staggered", "checkpoint_every": 0},
-    "campaign": {"removals": 0, "friction": 0.5, "viscosity": 0.0},
-    "threads": 1})";
-  return experiments::parse_config(json);
-}
+using bench::shape_config;
 
 /// The prepared state of a shape (prepared on first use, then cached).
 const core::Checkpoint& prepared(int shape) {
@@ -78,7 +60,7 @@ void BM_StepByShape(benchmark::State& st) {
   st.counters["ns_per_grain_step"] =
       benchmark::Counter(grain_steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   st.counters["contacts_per_grain"] = 2.0 * static_cast<double>(e.diagnostics().contacts) / n;
-  st.SetLabel(shape == 0 ? "sphere" : shape == 1 ? "ellipsoid m=2" : "superellipsoid m=4");
+  st.SetLabel(bench::shape_label(shape));
 }
 
 BENCHMARK(BM_StepByShape)->ArgName("shape")->DenseRange(0, 2)->UseRealTime()->Unit(benchmark::kMicrosecond);
