@@ -50,6 +50,40 @@ struct SuperBody {
   }
 };
 
+/// Support of a placed ellipsoid (m = 2) through its lab-frame quadratic form
+/// M = R diag(a², b², c²) Rᵀ: h(n) = sqrt(nᵀMn), point Mn/h, Hessian
+/// (M - p pᵀ)/h. No powers, no frame changes: one 3x3 product per evaluation.
+struct EllipsoidBody {
+  Vec3 c;
+  Mat3 R;          ///< body to lab (its columns are the cold start's box axes)
+  Sym3 M;          ///< R diag(a², b², c²) Rᵀ
+  double r_bound;
+  double r_inner;
+  double m = 2.0;
+
+  EllipsoidBody(const Superellipsoid& s, const Vec3& centre, const Mat3& rot, double bound)
+      : c(centre), R(rot), r_bound(bound), r_inner(min_semi_axis(s)) {
+    const double d[3] = {s.a * s.a, s.b * s.b, s.c * s.c};
+    auto e = [&](int i, int j) {
+      return R.m[i][0] * d[0] * R.m[j][0] + R.m[i][1] * d[1] * R.m[j][1] + R.m[i][2] * d[2] * R.m[j][2];
+    };
+    M = Sym3{e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2)};
+  }
+  Support sup(const Vec3& n) const {
+    const Vec3 Mn = M * n;
+    const double h = std::sqrt(dot(n, Mn));
+    return {h, Mn / h};
+  }
+  void hess2(const Vec3&, const Support& sup_lab, const Vec3& t1, const Vec3& t2, double& h11, double& h12,
+             double& h22) const {
+    const Vec3 Mt1 = M * t1, Mt2 = M * t2;
+    const double p1 = dot(t1, sup_lab.point), p2 = dot(t2, sup_lab.point), ih = 1.0 / sup_lab.h;
+    h11 = (dot(t1, Mt1) - p1 * p1) * ih;
+    h12 = (dot(t2, Mt1) - p1 * p2) * ih;
+    h22 = (dot(t2, Mt2) - p2 * p2) * ih;
+  }
+};
+
 /// Support of a sphere: h = r, point r n, Hessian r (I - n n^T).
 struct SphereBody {
   Vec3 c;
@@ -390,21 +424,34 @@ ContactGeometry solve(const BA& A, const BB& B, ContactWarmStart& warm, NarrowPh
 
 }  // namespace
 
+namespace {
+
+inline SuperBody super_body(const PlacedSuperellipsoid& P) {
+  return SuperBody{P.shape, P.centre, to_matrix(P.orientation), bounding_radius(P.shape), min_semi_axis(P.shape), P.shape.m};
+}
+
+inline EllipsoidBody ellipsoid_body(const PlacedSuperellipsoid& P) {
+  return EllipsoidBody(P.shape, P.centre, to_matrix(P.orientation), bounding_radius(P.shape));
+}
+
+}  // namespace
+
 ContactGeometry collide(const PlacedSuperellipsoid& A, const PlacedSuperellipsoid& B, ContactWarmStart& warm,
                         NarrowPhaseCounters& counters) {
-  const SuperBody a{A.shape, A.centre, to_matrix(A.orientation), bounding_radius(A.shape), min_semi_axis(A.shape),
-                    A.shape.m};
-  const SuperBody b{B.shape, B.centre, to_matrix(B.orientation), bounding_radius(B.shape), min_semi_axis(B.shape),
-                    B.shape.m};
-  return solve(a, b, warm, counters);
+  // Ellipsoids take the quadratic-form support (the body type is a template
+  // parameter, so each combination is its own solver).
+  const bool ea = A.shape.m == 2.0, eb = B.shape.m == 2.0;
+  if (ea && eb) return solve(ellipsoid_body(A), ellipsoid_body(B), warm, counters);
+  if (ea) return solve(ellipsoid_body(A), super_body(B), warm, counters);
+  if (eb) return solve(super_body(A), ellipsoid_body(B), warm, counters);
+  return solve(super_body(A), super_body(B), warm, counters);
 }
 
 ContactGeometry collide_sphere(const PlacedSuperellipsoid& A, const Vec3& centre, double radius,
                                ContactWarmStart& warm, NarrowPhaseCounters& counters) {
-  const SuperBody a{A.shape, A.centre, to_matrix(A.orientation), bounding_radius(A.shape), min_semi_axis(A.shape),
-                    A.shape.m};
   const SphereBody b{centre, radius, radius, radius};
-  return solve(a, b, warm, counters);
+  if (A.shape.m == 2.0) return solve(ellipsoid_body(A), b, warm, counters);
+  return solve(super_body(A), b, warm, counters);
 }
 
 ContactGeometry collide_plane(const PlacedSuperellipsoid& A, const Vec3& point, const Vec3& normal,
