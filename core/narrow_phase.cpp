@@ -162,6 +162,8 @@ Outcome newton(const BA& A, const BB& B, const Vec3& d, Vec3& n, Eval& e, int& i
       h11 += shift;
       h22 += shift;
     }
+    // Smallest eigenvalue of the (shifted) model: |H⁻¹g| <= |g| / lmin.
+    const double lmin_model = std::max(lmin, floor_);
     const double det = h11 * h22 - h12 * h12;
     double d1 = -(h22 * g1 - h12 * g2) / det, d2 = -(h11 * g2 - h12 * g1) / det;
     double len = std::sqrt(d1 * d1 + d2 * d2);
@@ -217,6 +219,17 @@ Outcome newton(const BA& A, const BB& B, const Vec3& d, Vec3& n, Eval& e, int& i
     }
     last_step = alpha * len;
     if (last_step < Tol::angle) return Outcome::Converged;
+    // The next Newton step would be |H⁻¹ g| at the new n, at most |g| / lmin
+    // with this iteration's curvature. Where that bound is far below the
+    // tolerance the step need not be computed: the iteration that only
+    // confirms convergence (a persisting contact's second) saves its two
+    // Hessians. The factor 1/4 allows for the curvature changing between the
+    // two points.
+    if (alpha == 1.0) {
+      const Vec3 gn = e.pa - e.pb;
+      const Vec3 gtan = gn - dot(gn, n) * n;
+      if (norm(gtan) < 0.25 * Tol::angle * lmin_model) return Outcome::Converged;
+    }
   }
   return Outcome::NotConverged;
 }
