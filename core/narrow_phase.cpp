@@ -439,8 +439,14 @@ ContactGeometry solve(const BA& A, const BB& B, ContactWarmStart& warm, NarrowPh
 
 namespace {
 
+/// For m > 2 the early bounding-sphere test uses |(a, b, c)|, an upper bound of
+/// the exact radius ||(a, b, c)||_p (p >= 2) that takes no powers: a pair it
+/// lets through is still answered exactly (Separated by the solver), and the
+/// engine has already culled with the exact radius before it calls.
 inline SuperBody super_body(const PlacedSuperellipsoid& P) {
-  return SuperBody{P.shape, P.centre, to_matrix(P.orientation), bounding_radius(P.shape), min_semi_axis(P.shape), P.shape.m};
+  const Superellipsoid& s = P.shape;
+  return SuperBody{s, P.centre, to_matrix(P.orientation), std::sqrt(s.a * s.a + s.b * s.b + s.c * s.c),
+                   min_semi_axis(s), s.m};
 }
 
 inline EllipsoidBody ellipsoid_body(const PlacedSuperellipsoid& P) {

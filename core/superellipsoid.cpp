@@ -107,7 +107,8 @@ Support support(const Superellipsoid& s, const Vec3& n) {
   const double px = pow_abs(u.x, q1), py = pow_abs(u.y, q1), pz = pow_abs(u.z, q1);
   const double S = px * std::fabs(u.x) + py * std::fabs(u.y) + pz * std::fabs(u.z);  // sum |u_i|^q, in [1, 3]
   // x_i = a_i sign(w_i) |u_i|^(q-1) / S^(1/m): on the surface since (q-1) m = q.
-  const double inv = 1.0 / std::pow(S, 1.0 / s.m);
+  // m = 4 (a common exponent) takes S^(1/4) as two square roots, a quarter of a pow's cost.
+  const double inv = 1.0 / (s.m == 4.0 ? std::sqrt(std::sqrt(S)) : std::pow(S, 1.0 / s.m));
   out.point = {s.a * sign_of(u.x) * px * inv, s.b * sign_of(u.y) * py * inv, s.c * sign_of(u.z) * pz * inv};
   out.h = wmax * S * inv;  // ||u||_q = S^(1/q) = S^(1 - 1/m)
   return out;
