@@ -23,6 +23,18 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(jamlab_experiments PRIVATE CLI11::CLI11)
 endif()
 
+# Sweeps (experiments/sweep/): specs, sweep folders, executors. MPI is optional:
+# -DJAMLAB_MPI=ON adds `jamlab sweep run --mpi`; the plain build needs no MPI.
+option(JAMLAB_MPI "Build the MPI executor of sweeps (jamlab sweep run --mpi)" OFF)
+add_library(jamlab_sweep sweep/sweep.cpp sweep/executor.cpp)
+target_link_libraries(jamlab_sweep PUBLIC jamlab_experiments nlohmann_json::nlohmann_json)
+if(JAMLAB_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_sources(jamlab_sweep PRIVATE sweep/mpi_executor.cpp)
+  target_compile_definitions(jamlab_sweep PRIVATE JAMLAB_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  target_link_libraries(jamlab_sweep PRIVATE MPI::MPI_C)
+endif()
+
 # The command line: main() and one file per group of verbs.
 add_executable(jamlab
   main.cpp
@@ -32,8 +44,9 @@ add_executable(jamlab
   cli/config_verb.cpp
   cli/output_verbs.cpp
   cli/sediment_verb.cpp
+  cli/sweep_verbs.cpp
 )
-target_link_libraries(jamlab PRIVATE jamlab_experiments spdlog::spdlog)
+target_link_libraries(jamlab PRIVATE jamlab_experiments jamlab_sweep spdlog::spdlog)
 if(TARGET CLI11::CLI11)
   target_link_libraries(jamlab PRIVATE CLI11::CLI11)
 endif()

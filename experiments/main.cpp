@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   cli::add_config_verb(app, chosen);
   cli::add_output_verbs(app, g, chosen);
   cli::add_sediment_verb(app, g, chosen);
+  cli::add_sweep_verbs(app, g, chosen);
 
   // CLI11 lists only a verb's own options under `jamlab VERB --help`; say
   // there that the global ones may follow the verb too.

@@ -21,6 +21,8 @@ packages=(
   voro++-dev               # analysis/: Voronoi cells for the local packing fraction
   gnuplot-nox              # jamlab report: PNG/SVG figures (cairo terminals)
   povray                   # jamlab render: the picture of the packing (Fig. 1)
+  openmpi-bin libopenmpi-dev   # jamlab sweep run --mpi (-DJAMLAB_MPI=ON) and its test
+  slurmctld slurmd slurm-client munge  # tests/cluster/slurm_sweep.sh: a one-node Slurm
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(lammps)

@@ -23,7 +23,11 @@ stage() {  # stage NAME COMMAND...: run it and note its wall time
 }
 
 scripts/install-deps.sh
-stage "build ($build)" bash -c "cmake -S . -B '$build' -DCMAKE_BUILD_TYPE=Release && cmake --build '$build' -j$jobs"
+# The MPI executor of sweeps and its test (experiments.SweepMpi) where OpenMPI is installed.
+mpi=OFF
+if command -v mpicc > /dev/null && command -v mpirun > /dev/null; then mpi=ON; fi
+stage "build ($build, MPI $mpi)" bash -c "cmake -S . -B '$build' -DCMAKE_BUILD_TYPE=Release -DJAMLAB_MPI=$mpi && \
+  cmake --build '$build' -j$jobs"
 # --no-tests=error: a regex that selects nothing is a failure, not a pass.
 stage "tests ($build)" ctest --test-dir "$build" --output-on-failure --no-tests=error -j"$jobs" "$@"
 if [[ $# -gt 0 ]]; then

@@ -244,4 +244,10 @@ void add_campaign_verbs(CLI::App& app, const Globals& g, Action& chosen) {
   });
 }
 
+int run_new_ledger(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
+  return verb_run(config_path, dir, threads, quiet);
+}
+
+int resume_ledger(const std::string& dir, int threads, bool quiet) { return verb_resume(dir, threads, quiet); }
+
 }  // namespace jamlab::experiments::cli

@@ -42,6 +42,13 @@ void add_output_verbs(CLI::App& app, const Globals& g, Action& chosen);
 /// sediment: the stand-alone sedimentation into a cylinder.
 void add_sediment_verb(CLI::App& app, const Globals& g, Action& chosen);
 
+/// sweep plan|task|run|status|slurm: sweeps of many campaigns (experiments/sweep/).
+void add_sweep_verbs(CLI::App& app, const Globals& g, Action& chosen);
+/// `jamlab run CONFIG --ledger DIR`, for `sweep task`.
+int run_new_ledger(const std::string& config_path, const std::string& dir, int threads, bool quiet);
+/// `jamlab resume DIR`, for `sweep task`.
+int resume_ledger(const std::string& dir, int threads, bool quiet);
+
 /// Run `action`, mapping every failure it throws onto an exit code and one
 /// line on stderr.
 int run_guarded(const Action& action);

@@ -22,6 +22,7 @@ add_executable(experiments_cli_tests
   fuzz_test.cpp
   input_damage_test.cpp
   examples_test.cpp
+  sweep_test.cpp
 )
 target_link_libraries(experiments_cli_tests PRIVATE GTest::gtest GTest::gtest_main jamlab_cli_harness
                       ${HDF5_C_LIBRARIES})
@@ -47,3 +48,12 @@ jamlab_add_gtest(experiments_rest_window_tests rest_window_test.cpp)
 
 # The campaign's recorded measures against the sidecar's recomputation (in-process, a small campaign).
 jamlab_add_gtest(experiments_recorded_measures_tests recorded_measures_test.cpp)
+
+# A sweep over MPI ranks (issue 19), when jamlab is built with -DJAMLAB_MPI=ON.
+if(JAMLAB_MPI)
+  find_program(JAMLAB_MPIRUN NAMES mpirun mpiexec REQUIRED)
+  add_test(NAME experiments.SweepMpi
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_mpi_test.sh $<TARGET_FILE:jamlab> ${JAMLAB_MPIRUN})
+  set_tests_properties(experiments.SweepMpi PROPERTIES TIMEOUT 300
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
