@@ -26,7 +26,7 @@ endif()
 # Sweeps (experiments/sweep/): specs, sweep folders, executors. MPI is optional:
 # -DJAMLAB_MPI=ON adds `jamlab sweep run --mpi`; the plain build needs no MPI.
 option(JAMLAB_MPI "Build the MPI executor of sweeps (jamlab sweep run --mpi)" OFF)
-add_library(jamlab_sweep sweep/sweep.cpp sweep/executor.cpp)
+add_library(jamlab_sweep sweep/sweep.cpp sweep/executor.cpp sweep/fig2.cpp)
 target_link_libraries(jamlab_sweep PUBLIC jamlab_experiments nlohmann_json::nlohmann_json)
 if(JAMLAB_MPI)
   find_package(MPI REQUIRED COMPONENTS C)

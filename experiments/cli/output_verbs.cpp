@@ -16,6 +16,7 @@
 #include "experiments/external.hpp"
 #include "experiments/render.hpp"
 #include "experiments/report.hpp"
+#include "experiments/sweep/fig2.hpp"
 #include "experiments/sidecar.hpp"
 #include "ledger/ledger.hpp"
 
@@ -82,8 +83,24 @@ int verb_analyse(const std::string& dir, const std::string& range, bool full, bo
   return kOk;
 }
 
+/// `jamlab report DIR` on a sweep folder: Fig. 2 (experiments/sweep/fig2.hpp).
+int report_sweep(const std::string& dir, const std::string& out, bool quiet) {
+  if (fs::exists(out) && !fs::is_directory(out)) throw Failure{kBadInput, "--out " + out + " is not a folder"};
+  std::vector<std::string> notes;
+  try {
+    notes = sweep::write_sweep_report(dir, out);
+  } catch (const sweep::SpecError& e) {
+    throw Failure{kBadInput, e.what()};
+  }
+  if (!quiet)
+    std::printf("report: %s (Fig. 2; %zu notes on what is missing or not certified)\n",
+                (fs::path(out) / "report.md").c_str(), notes.size());
+  return kOk;
+}
+
 int verb_report(const std::vector<std::string>& dirs, const std::string& out, const std::string& paper_csv,
                 bool quiet) {
+  if (dirs.size() == 1 && fs::exists(fs::path(dirs[0]) / "sweep.json")) return report_sweep(dirs[0], out, quiet);
   std::vector<report::Series> series;
   for (const auto& d : dirs) series.push_back(report::load_series(d));
   if (fs::exists(out) && !fs::is_directory(out)) throw Failure{kBadInput, "--out " + out + " is not a folder"};

@@ -169,6 +169,10 @@ int verb_slurm(const SlurmArgs& a) {
   check_word("--time", a.o.time);
   check_word("--job-name", a.o.job_name);
   if (a.o.time.empty() || a.o.job_name.empty()) throw Failure{kBadInput, "--time and --job-name must not be empty"};
+  // The folder and binary go into #SBATCH lines and a shell command unquoted.
+  for (const std::string& path : {fs::absolute(a.dir).string(), self_binary()})
+    if (path.find_first_of(" \t\n'\"$`\\;&|<>*?()[]{}#%") != std::string::npos)
+      throw Failure{kBadInput, "path " + path + " has a space or shell character; a Slurm script needs a plain path"};
   const auto tasks = sw::read_plan(a.dir);
   std::vector<std::int64_t> indices;
   for (const auto& t : tasks)

@@ -29,7 +29,9 @@ namespace ledger = jamlab::ledger;
 std::vector<fs::path> example_configs() {
   std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(JAMLAB_EXAMPLES_DIR))
-    if (e.is_regular_file() && e.path().extension() == ".json") out.push_back(e.path());
+    if (e.is_regular_file() && e.path().extension() == ".json" &&
+        !json::parse(read_text(e.path()), nullptr, false).contains("base"))  // sweep specs: sweep_test.cpp
+      out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -242,5 +242,69 @@ TEST(Sweep, SlurmScriptIsAnArrayOfTheTasksNotDone) {
   EXPECT_EQ(bad.code, 2) << bad.describe();
 }
 
+TEST(Sweep, TheExampleSpecsPlan) {
+  TempDir tmp("sweep-examples");
+  int specs = 0;
+  for (const auto& e : fs::directory_iterator(JAMLAB_EXAMPLES_DIR)) {
+    if (e.path().extension() != ".json") continue;
+    const json j = json::parse(read_text(e.path()), nullptr, false);
+    if (!j.contains("base")) continue;
+    ++specs;
+    const auto out = tmp / e.path().stem().string();
+    const auto r = run_jamlab({"sweep", "plan", e.path().string(), "--out", out.string()}, tmp.path());
+    ASSERT_EQ(r.code, 0) << e.path() << ": " << r.describe();
+    const json p = sweep_json(out);
+    // Both protocols at every aspect ratio and seed, each spheroid at the paper grain's volume.
+    EXPECT_EQ(p["tasks"].size(), 2 * j["grid"]["grains.aspect_ratio"].size() * j["seeds"].size()) << e.path();
+    for (const auto& t : p["tasks"]) {
+      const auto& ax = t["config"]["grains"]["semi_axes"];
+      EXPECT_NEAR(std::cbrt(ax[0].get<double>() * ax[1].get<double>() * ax[2].get<double>()), 0.00394, 1e-12);
+      EXPECT_EQ(t["config"]["campaign"]["removals"], 0);
+    }
+  }
+  EXPECT_GE(specs, 2);
+}
+
+TEST(Sweep, ReportDrawsPhiAgainstAspectRatioPerProtocolWithSeedScatter) {
+  TempDir tmp("sweep-report");
+  // A narrow column, so that 30 grains make three layers and a bulk region.
+  json base = tiny_config(30, 0, 1);
+  base["container"]["radius"] = 0.015;
+  base["measure"]["bulk_margin_diameters"] = 0.5;
+  base["preparation"]["max_time"] = 0.6;
+  json spec{{"base", base},
+            {"grid", {{"grains.aspect_ratio", {0.8, 1.25}}}},
+            {"protocols", {{"a", json::object()}, {"b", {{"from", {{"ledger", (tmp / "none").string()}, {"step", 0}}}}}}},
+            {"seeds", {1, 2}}};
+  ASSERT_EQ(plan(spec, tmp / "s", tmp).code, 0);
+  const auto r = run_jamlab({"sweep", "run", (tmp / "s").string(), "--jobs", "2", "--retries", "0"}, tmp.path(), 240);
+  ASSERT_EQ(r.code, 1) << r.describe();  // protocol b fails
+  const auto rep = run_jamlab({"report", (tmp / "s").string(), "--out", (tmp / "r").string()}, tmp.path());
+  ASSERT_EQ(rep.code, 0) << rep.describe();
+  // The CSV against φ of step 0 read from each ledger here, mean and sample sd over the two seeds.
+  const std::string csv = read_text(tmp / "r" / "fig2_phi_vs_aspect.csv");
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "protocol,aspect_ratio,seeds,phi_mean,phi_sd,phis");
+  int rows = 0;
+  for (const char* alpha : {"0.8", "1.25"}) {
+    std::getline(in, line);
+    ++rows;
+    const double p1 = read_table(tmp / "s" / "tasks" / (std::string("a_aspect_ratio=") + alpha + "_s1") / "ledger")[0].phi_after;
+    const double p2 = read_table(tmp / "s" / "tasks" / (std::string("a_aspect_ratio=") + alpha + "_s2") / "ledger")[0].phi_after;
+    const double mean = (p1 + p2) / 2, sd = std::abs(p1 - p2) / std::sqrt(2.0);
+    char expect[128];
+    std::snprintf(expect, sizeof expect, "a,%s,2,%.6f,%.6f,", alpha, mean, sd);
+    EXPECT_EQ(line.substr(0, std::string(expect).size()), expect) << csv;
+  }
+  EXPECT_EQ(rows, 2);
+  EXPECT_EQ(csv.find(",0.000000,"), std::string::npos) << "a packing without bulk tests nothing: " << csv;
+  EXPECT_FALSE(std::getline(in, line)) << "protocol b has no packing and no row: " << csv;
+  const std::string md = read_text(tmp / "r" / "report.md");
+  EXPECT_NE(md.find("b_aspect_ratio=0.8_s1: no prepared packing yet (failed)"), std::string::npos) << md;
+  EXPECT_NE(read_text(tmp / "r" / "tasks.csv").find("b_aspect_ratio=1.25_s2,b,2,1.25,failed,nan,"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace jamlab::experiments::test
