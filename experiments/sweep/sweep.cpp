@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "experiments/config.hpp"
+#include "ledger/fs_util.hpp"
 
 namespace jamlab::experiments::sweep {
 
@@ -57,15 +58,6 @@ std::string hash_hex(const std::string& text) {
   char buf[33];
   std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(h.high64),
                 static_cast<unsigned long long>(h.low64));
-  return buf;
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
 
@@ -369,7 +361,7 @@ void write_status(const fs::path& dir, const std::string& id, const TaskStatus& 
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
   nlohmann::ordered_json j{{"state", s.state},       {"attempts", s.attempts}, {"exit_code", s.exit_code},
-                           {"updated", utc_now()},   {"host", host},           {"pid", ::getpid()}};
+                           {"updated", ledger::fs::utc_now()},   {"host", host},           {"pid", ::getpid()}};
   write_atomic(task_folder(dir, id) / "status.json", j.dump() + "\n");
 }
 
