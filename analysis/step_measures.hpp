@@ -5,13 +5,11 @@
 /// mapping to the step record. The campaign records with it, `analyse`,
 /// `report` and `render` recompute with it, so recorded and recomputed
 /// values cannot drift apart. The ledger does not parse configs and analysis/
-/// cannot depend on experiments/, so the caller passes the scene of the
-/// ledger's config (experiments::scene_for(config, config.campaign.medium)):
+/// cannot depend on experiments/, so the caller passes the campaign scene
+/// and options of the ledger's resolved config (experiments::resolve):
 ///
-///     const auto scene = experiments::scene_for(cfg, cfg.campaign.medium);
-///     analysis::MeasureOptions opt;
-///     opt.margin = cfg.measure.bulk_margin_diameters * 2.0 * cfg.grains.radius;  // as the campaign
-///     const analysis::StepMeasures m = analysis::measure_step(led, k, scene, opt);
+///     const experiments::Setup s = experiments::resolve(cfg);
+///     const analysis::StepMeasures m = analysis::measure_step(led, k, s.campaign, s.measure);
 ///
 /// Definitions of every field: docs/analysis.md.
 #include <array>

@@ -5,6 +5,7 @@ find_package(nlohmann_json 3.2 REQUIRED)
 add_library(jamlab_experiments
   protocols/sedimentation.cpp
   config.cpp
+  setup.cpp
   protocols/relaxation.cpp
   protocols/campaign.cpp
   cli_support.cpp

@@ -548,27 +548,4 @@ std::string apply_override(const std::string& json_text, const std::string& assi
   return j.dump(2);
 }
 
-core::Scene scene_for(const Config& c, const PhaseMedium& m) {
-  core::Scene sc;
-  sc.law = c.contact;
-  sc.law.friction = m.friction;
-  sc.law.wall_friction = m.wall_friction;
-  sc.fluid.viscosity = m.viscosity;
-  sc.fluid.density = m.fluid_density;
-  sc.gravity = c.gravity;
-  sc.integration = c.integration;
-  sc.threads = c.threads;
-  sc.walls.push_back(core::Wall::floor(0.0));
-  if (c.container.kind == ContainerKind::Cylinder) {
-    sc.walls.push_back(core::Wall::cylinder(c.container.radius));
-  } else {
-    sc.periodic.x = sc.periodic.y = true;
-    sc.periodic.x_lo = -0.5 * c.container.size_x;
-    sc.periodic.x_hi = 0.5 * c.container.size_x;
-    sc.periodic.y_lo = -0.5 * c.container.size_y;
-    sc.periodic.y_hi = 0.5 * c.container.size_y;
-  }
-  return sc;
-}
-
 }  // namespace jamlab::experiments

@@ -179,8 +179,4 @@ std::string defaults_documented();
 /// Apply "a.b.c=value" (value parsed as JSON, else taken as a string) to a config JSON text.
 std::string apply_override(const std::string& json_text, const std::string& assignment);
 
-/// The core scene of a phase: the container walls, law with the phase's μ,
-/// gravity, fluid, integration and threads.
-core::Scene scene_for(const Config& c, const PhaseMedium& medium);
-
 }  // namespace jamlab::experiments

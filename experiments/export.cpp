@@ -98,7 +98,7 @@ DumpBox dump_box(const core::GrainState& s, const Config& c, const ledger::Box& 
   if (c.container.kind == ContainerKind::PeriodicBox) {
     b.periodic = {true, true, false};
     const bool recorded = lb.periodic[0] && lb.periodic[1];
-    // The engine's periodic box is centred on the axis (scene_for); a box
+    // The engine's periodic box is centred on the axis (experiments::resolve); a box
     // recorded in ledger.h5 is the authority when present.
     b.lo[0] = recorded ? lb.lower[0] : -0.5 * c.container.size_x;
     b.lo[1] = recorded ? lb.lower[1] : -0.5 * c.container.size_y;
@@ -154,7 +154,7 @@ Format parse_format(const std::string& s) {
   throw std::invalid_argument("--format: expected xdmf, lammps-dump or pov, got \"" + s + "\"");
 }
 
-void export_step(const ledger::Ledger& led, std::int64_t k, const Config& c, Format format, const fs::path& out,
+void export_step(const ledger::Ledger& led, std::int64_t k, const Setup& s, Format format, const fs::path& out,
                  const render::RenderOptions& o) {
   if (format == Format::Xdmf) {
     write_xdmf(led, out, k, k);
@@ -163,9 +163,9 @@ void export_step(const ledger::Ledger& led, std::int64_t k, const Config& c, For
   std::string text;
   if (format == Format::LammpsDump) {
     const core::Checkpoint st = led.read_state(k);
-    text = lammps_dump(st.grains, render::grain_shapes(st.grains), st.step, dump_box(st.grains, c, led.box()));
+    text = lammps_dump(st.grains, render::grain_shapes(st.grains), st.step, dump_box(st.grains, s.config, led.box()));
   } else {
-    text = render::pov_scene(render::scene_input(led, k, c, o.colour), o);
+    text = render::pov_scene(render::scene_input(led, k, s, o.colour), o);
   }
   write_whole(out, text);
 }

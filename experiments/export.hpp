@@ -56,7 +56,7 @@ Format parse_format(const std::string& s);
 
 /// Write step k of `led` as `format` to `out` (its folder must exist); the
 /// POV-Ray scene uses the render options `o`.
-void export_step(const ledger::Ledger& led, std::int64_t k, const Config& c, Format format,
+void export_step(const ledger::Ledger& led, std::int64_t k, const Setup& s, Format format,
                  const std::filesystem::path& out, const render::RenderOptions& o);
 
 }  // namespace jamlab::experiments::exporting

@@ -135,7 +135,8 @@ Rgb ramp(double t) {
   return mix(stop[i], stop[i + 1], x - i);
 }
 
-SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Config& c, ColourBy colour) {
+SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Setup& s, ColourBy colour) {
+  const Config& c = s.config;
   SceneInput in;
   const core::Checkpoint state = led.read_state(k);
   in.grains = state.grains;
@@ -156,16 +157,15 @@ SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Config& 
     if (obs.contact_number.size() == n) {
       for (std::size_t i = 0; i < n; ++i) in.value[i] = obs.contact_number[i];
     } else {
-      const core::Engine e(scene_for(c, c.campaign.medium), state);
-      const auto m = measure(e, c);
+      const core::Engine e(s.campaign, state);
+      const auto m = measure(e, s);
       for (std::size_t i = 0; i < n; ++i) in.value[i] = m.contacts.z[i];
     }
   } else if (colour == ColourBy::Displacement) {
     if (k == 0) throw std::invalid_argument("--color displacement: step 0 has no parent step to be displaced from");
     std::vector<core::Vec3> d = obs.displacement;
     if (d.size() != n) {
-      const analysis::MeasureOptions opt = measure_options(c);
-      d = analysis::displacements(led.read_state(k - 1).grains, in.grains, opt.period_x, opt.period_y);
+      d = analysis::displacements(led.read_state(k - 1).grains, in.grains, s.measure.period_x, s.measure.period_y);
     }
     for (std::size_t i = 0; i < n; ++i) in.value[i] = norm(d[i]);
   } else {

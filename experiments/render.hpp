@@ -12,6 +12,7 @@
 
 #include "core/grain_state.hpp"
 #include "experiments/config.hpp"
+#include "experiments/setup.hpp"
 #include "ledger/ledger.hpp"
 
 namespace jamlab::experiments::render {
@@ -106,7 +107,7 @@ struct SceneInput {
 /// Gather a step's state, shapes and colour values (z and displacement
 /// from the stored observables, or recomputed when the step has none).
 /// Throws std::invalid_argument for a displacement colouring of step 0.
-SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Config& c, ColourBy colour);
+SceneInput scene_input(const ledger::Ledger& led, std::int64_t k, const Setup& s, ColourBy colour);
 
 /// The POV-Ray scene text: a fixed orthographic camera on the −y side
 /// framing the container (its width, and the height from the floor up to

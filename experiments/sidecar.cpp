@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <type_traits>
 #include <unistd.h>
+#include <utility>
 
 #include "analysis/step_measures.hpp"
 #include "ledger/record_fields.hpp"
@@ -158,11 +159,10 @@ void write_sidecar(const fs::path& ledger_dir, const Sidecar& s) {
   write_whole(dir / "measures.json", j.dump(2) + "\n");
 }
 
-fs::path write_full_measures(const ledger::Ledger& led, const Config& c, std::int64_t a, std::int64_t b,
+fs::path write_full_measures(const ledger::Ledger& led, const Setup& s, std::int64_t a, std::int64_t b,
                              const std::function<void(std::int64_t)>& progress) {
-  const core::Scene scene = scene_for(c, c.campaign.medium);
   // The campaign's options, so φ is the recorded one bit for bit.
-  analysis::MeasureOptions opt = measure_options(c);
+  analysis::MeasureOptions opt = s.measure;
   opt.voronoi = true;
   std::string csv =
       "step,grains,phi,phi_centre_count,bulk_grains,voronoi_bulk_phi,voronoi_bulk_cells_touching_walls,mean_z,"
@@ -171,7 +171,7 @@ fs::path write_full_measures(const ledger::Ledger& led, const Config& c, std::in
       "q_eigenvalue_3,director_x,director_y,director_z\n";
   for (std::int64_t k = a; k <= b; ++k) {
     if (progress) progress(k);
-    const analysis::StepMeasures m = analysis::measure_step(led, k, scene, opt);
+    const analysis::StepMeasures m = analysis::measure_step(led, k, s.campaign, opt);
     std::string hist;  // counts of z = 0, 1, 2, ... separated by ';' (no commas inside a cell)
     for (std::size_t z = 0; z < m.contacts.histogram.size(); ++z)
       hist += (z ? ";" : "") + std::to_string(m.contacts.histogram[z]);
@@ -192,7 +192,7 @@ fs::path write_full_measures(const ledger::Ledger& led, const Config& c, std::in
   return dir / "full_measures.csv";
 }
 
-Recomputer::Recomputer(const ledger::Ledger& led, const Config& c) : led_(led), config_(c) {}
+Recomputer::Recomputer(const ledger::Ledger& led, Setup s) : led_(led), setup_(std::move(s)) {}
 
 Recomputer::Measured Recomputer::measure_step(std::int64_t k, const Measured* parent) const {
   Measured m;
@@ -200,12 +200,12 @@ Recomputer::Measured Recomputer::measure_step(std::int64_t k, const Measured* pa
   m.state = led_.read_state(k);
   // The campaign measures in the campaign scene; contact numbers count
   // overlaps, which the friction and fluid of the scene do not change.
-  const core::Engine e(scene_for(config_, config_.campaign.medium), m.state);
+  const core::Engine e(setup_.campaign, m.state);
   if (!parent) {
-    m.measures = measure(e, config_);
+    m.measures = measure(e, setup_);
   } else {
     const analysis::Parent from{parent->state.grains, parent->measures, led_.summary(k).removed_id};
-    m.measures = measure(e, config_, &from);
+    m.measures = measure(e, setup_, &from);
   }
   return m;
 }

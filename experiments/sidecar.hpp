@@ -58,7 +58,7 @@ void write_sidecar(const std::filesystem::path& ledger_dir, const Sidecar& s);
 /// steps a..b (Voronoi included) written to DIR/analysis/full_measures.csv
 /// (columns in docs/cli.md), whole under a temporary name and renamed.
 /// Returns the file's path. `progress` (may be empty) is called before each step.
-std::filesystem::path write_full_measures(const ledger::Ledger& led, const Config& c, std::int64_t a, std::int64_t b,
+std::filesystem::path write_full_measures(const ledger::Ledger& led, const Setup& s, std::int64_t a, std::int64_t b,
                                           const std::function<void(std::int64_t)>& progress = {});
 
 /// Recomputes the measures of consecutive steps with the current code
@@ -67,8 +67,8 @@ std::filesystem::path write_full_measures(const ledger::Ledger& led, const Confi
 /// one measurement per step.
 class Recomputer {
  public:
-  /// For ledger `led` (kept by reference) with its parsed config `c`.
-  Recomputer(const ledger::Ledger& led, const Config& c);
+  /// For ledger `led` (kept by reference) with its resolved config `s`.
+  Recomputer(const ledger::Ledger& led, Setup s);
   /// The measures of step k (0 <= k < led.steps()).
   StepMeasures step(std::int64_t k);
 
@@ -82,7 +82,7 @@ class Recomputer {
   /// Read and measure step k, against `parent` (step k − 1) when given.
   Measured measure_step(std::int64_t k, const Measured* parent) const;
   const ledger::Ledger& led_;
-  Config config_;
+  Setup setup_;
   Measured last_;
 };
 

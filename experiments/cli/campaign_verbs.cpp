@@ -29,11 +29,11 @@ void print_step(const ledger::StepRecord& r) {
 }
 
 /// Run the campaign loop on an open ledger, with progress and the final word.
-int campaign_loop(ledger::Ledger& led, const Config& c, bool quiet) {
-  auto engine = restore(led, led.steps() - 1, c);
+int campaign_loop(ledger::Ledger& led, const Setup& s, bool quiet) {
+  auto engine = restore(led, led.steps() - 1, s);
   Reporter rep(quiet);
   const CampaignStatus st = run_campaign(
-      led, *engine, c, &stop_flag(), [&](const Progress& p) { rep(p); },
+      led, *engine, s, &stop_flag(), [&](const Progress& p) { rep(p); },
       [&](const ledger::StepRecord& stored) {
         rep.finish();
         if (!quiet) print_step(stored);
@@ -63,7 +63,8 @@ void apply_run_info(const std::string& text, Config& c) {
 
 /// The preparation of ledger `dir` (afresh, or from the journal's restart
 /// point), checkpointed through `journal`; then the ledger with step 0.
-ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::PreparationJournal& journal, bool quiet) {
+ledger::Ledger prepare_into(const std::string& dir, const Setup& s, ledger::PreparationJournal& journal, bool quiet) {
+  const Config& c = s.config;
   Reporter rep(quiet);
   StepResult r0;
   bool saved = false;
@@ -74,7 +75,7 @@ ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::Pre
     journal.save(p);
     saved = true;
   };
-  auto engine = prepare(c, r0, &stop_flag(), [&](const Progress& p) { rep(p); }, &ck);
+  auto engine = prepare(s, r0, &stop_flag(), [&](const Progress& p) { rep(p); }, &ck);
   rep.finish();
   const std::string folder = ledger::preparation_folder(dir).string();
   if (r0.interrupted) {
@@ -87,7 +88,7 @@ ledger::Ledger prepare_into(const std::string& dir, const Config& c, ledger::Pre
                r0.record.mean_z, r0.record.relaxation_steps, r0.record.simulated_time,
                r0.record.certificate.hit_step_limit ? " -- HIT THE TIME LIMIT: not certified stable" : "");
   ledger::Ledger led = ledger::Ledger::create(dir, journal.config(), ledger::Provenance::current(c.threads),
-                                              engine->checkpoint(), r0.record, r0.observables, ledger_box(c));
+                                              engine->checkpoint(), r0.record, r0.observables, s.box);
   // Step 0 is committed: the checkpoints have served.
   if (const std::string why = journal.discard(); !why.empty()) spdlog::warn("{}", why);
   return led;
@@ -106,11 +107,12 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
     throw Failure{kBadInput, "cannot create ledger " + dir + ": folder " + parent_dir.string() + " does not exist"};
   // Build both scenes' engines' checks up front (time step, container) on a
   // single grain, so bad physics is refused before the preparation runs.
+  const Setup s = resolve(c);
   {
     core::GrainSpec probe = grain_spec(c.grains);
     probe.position = {0, 0, 10 * bounding_radius(c.grains)};
-    core::Engine check_prep(scene_for(c, c.preparation.medium), {probe});
-    core::Engine check_campaign(scene_for(c, c.campaign.medium), {probe});
+    core::Engine check_prep(s.preparation, {probe});
+    core::Engine check_campaign(s.campaign, {probe});
   }
   ledger::Ledger led = [&] {
     if (c.from) {
@@ -121,9 +123,9 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
     }
     ledger::PreparationJournal journal =
         ledger::PreparationJournal::begin(dir, ledger_config_json(c), run_info_json(c));
-    return prepare_into(dir, c, journal, quiet);
+    return prepare_into(dir, s, journal, quiet);
   }();
-  return campaign_loop(led, c, quiet);
+  return campaign_loop(led, s, quiet);
 }
 
 int verb_resume(const std::string& dir, int threads, bool quiet) {
@@ -144,8 +146,9 @@ int verb_resume(const std::string& dir, int threads, bool quiet) {
     const auto& p = *journal.restart();
     spdlog::info("resuming the preparation of {} at t = {:.4f} s ({} steps, {:.0f} s of wall time so far)", dir,
                  p.state.time, p.state.step, p.wall_time);
-    ledger::Ledger led = prepare_into(dir, c, journal, quiet);
-    return campaign_loop(led, c, quiet);
+    const Setup s = resolve(c);
+    ledger::Ledger led = prepare_into(dir, s, journal, quiet);
+    return campaign_loop(led, s, quiet);
   }
   ledger::Ledger led = ledger::Ledger::open(dir, ledger::Mode::Write);
   if (ledger::preparation_exists(dir)) {
@@ -164,7 +167,7 @@ int verb_resume(const std::string& dir, int threads, bool quiet) {
     return kOk;
   }
   spdlog::info("resuming {} at step {}", dir, led.steps());
-  return campaign_loop(led, c, quiet);
+  return campaign_loop(led, resolve(c), quiet);
 }
 
 /// The options of `jamlab branch`.
@@ -205,7 +208,7 @@ int verb_branch(const BranchArgs& a, int threads, bool quiet) {
       ledger::branch(dir, k, a.out, ledger_config_json(c), ledger::Provenance::current(c.threads), &key);
   spdlog::info("branched {} step {} into {} ({} removals to run)", dir, k, a.out, c.campaign.removals);
   if (a.no_run) return kOk;
-  return campaign_loop(led, c, quiet);
+  return campaign_loop(led, resolve(c), quiet);
 }
 
 }  // namespace

@@ -26,10 +26,10 @@ namespace {
 /// `frames` > 0, also write that many frames of the relaxation to `out`.
 int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64_t frames, const std::string& out,
                bool quiet) {
-  const Config c = config_of(led, 0);
+  const Setup s = resolve(config_of(led, 0));
   const ledger::ReplayStart rs = led.replay_start(k, force);
   if (!rs.same_build) spdlog::warn("{}", rs.build_note);
-  auto engine = std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), rs.parent_state);
+  auto engine = std::make_unique<core::Engine>(s.campaign, rs.parent_state);
   std::unique_ptr<ledger::FrameWriter> writer;
   FrameHook hook;
   if (frames > 0) {
@@ -39,7 +39,7 @@ int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64
       writer->append(e.grains(), e.step_count(), e.time());
     };
   }
-  const StepResult res = removal_step(*engine, c, k, nullptr, {}, frames > 0 ? &hook : nullptr);
+  const StepResult res = removal_step(*engine, s, k, nullptr, {}, frames > 0 ? &hook : nullptr);
   const std::string diff = led.check_replay(k, engine->checkpoint());
   const std::string hash = ledger::state_hash(engine->checkpoint()).hex();
   if (!diff.empty()) {

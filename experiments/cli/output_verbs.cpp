@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 
 int verb_analyse(const std::string& dir, const std::string& range, bool full, bool quiet) {
   const ledger::Ledger led = open_intact(dir);
-  const Config c = config_of(led, 0);
+  const Setup setup = resolve(config_of(led, 0));
   const auto [a, b] = parse_range(range.empty() ? "all" : range, led.steps(), "--steps", 0);
   if (a < 0 || b >= led.steps() || a > b)
     throw Failure{kBadInput, "--steps " + range + ": steps must lie in 0.." + std::to_string(led.steps() - 1)};
@@ -41,7 +41,7 @@ int verb_analyse(const std::string& dir, const std::string& range, bool full, bo
   } catch (const std::exception& e) {
     spdlog::warn("replacing an unreadable sidecar: {}", e.what());
   }
-  Recomputer rc(led, c);
+  Recomputer rc(led, setup);
   std::int64_t differ = 0;
   std::string first_diff;
   auto last_report = std::chrono::steady_clock::now();
@@ -73,7 +73,7 @@ int verb_analyse(const std::string& dir, const std::string& range, bool full, bo
                 static_cast<long long>(differ), static_cast<long long>(b - a + 1), differ ? " (first: " : "",
                 differ ? (first_diff + ")").c_str() : "", (sidecar_dir(led.dir()) / "measures.csv").c_str());
   if (full) {
-    const auto path = write_full_measures(led, c, a, b, [&](std::int64_t k) {
+    const auto path = write_full_measures(led, setup, a, b, [&](std::int64_t k) {
       if (stop_flag().load()) throw Failure{kRunFailed, "interrupted: no full_measures.csv written"};
       if (!quiet) spdlog::info("analyse --full: step {} of {}..{}", k, a, b);
     });
@@ -159,10 +159,10 @@ int verb_render(const PictureArgs& a, int threads, bool quiet) {
   check_out_folder(out);
   const auto povray = find_program("povray", "JAMLAB_POVRAY");
   if (!povray) throw Failure{kRunFailed, "povray not found: cannot render (install povray; `export` writes the scene)"};
-  const Config c = config_of(led, 0);
+  const Setup setup = resolve(config_of(led, 0));
   render::SceneInput in;
   try {
-    in = render::scene_input(led, k, c, o.colour);
+    in = render::scene_input(led, k, setup, o.colour);
   } catch (const std::invalid_argument& e) {
     throw Failure{kBadInput, e.what()};
   }
@@ -185,7 +185,7 @@ int verb_export(const PictureArgs& a, bool quiet) {
   const ledger::Ledger led = open_at_step(a.dir, a.step);
   check_out_folder(a.out);
   try {
-    exporting::export_step(led, a.step, config_of(led, 0), f, a.out, o);
+    exporting::export_step(led, a.step, resolve(config_of(led, 0)), f, a.out, o);
   } catch (const std::invalid_argument& e) {
     throw Failure{kBadInput, e.what()};
   }

@@ -21,13 +21,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The container of the config (from its scene: the same for both media).
-analysis::Container container_for(const Config& c) { return analysis::container_of(scene_for(c, c.campaign.medium)); }
-
 /// Bulk region of a state: bulk_margin_diameters grain diameters from the
 /// side walls (none in periodic directions), the floor and the free surface.
-analysis::BulkRegion bulk_region(const core::GrainState& s, const Config& c) {
-  return analysis::bulk_region(s, container_for(c), measure_options(c).margin);
+analysis::BulkRegion bulk_region(const core::GrainState& g, const Setup& s) {
+  return analysis::bulk_region(g, s.container, s.measure.margin);
 }
 
 core::StabilityThresholds thresholds(const Config& c) { return c.stability; }
@@ -47,7 +44,8 @@ ledger::RngKey removal_key(const Config& c) {
 }
 }  // namespace
 
-RestWindow rest_window(const Config& c, double dt) {
+RestWindow rest_window(const Setup& s, double dt) {
+  const Config& c = s.config;
   RestWindow w;
   const auto& rw = c.rest_window;
   if (rw.time <= 0) return w;
@@ -56,8 +54,8 @@ RestWindow rest_window(const Config& c, double dt) {
   w.mean_displacement = rw.mean_displacement;
   w.phi = rw.phi;
   w.constrained_contacts = c.stability.constrained_contacts;
-  w.bulk_phi = [&c](const core::GrainState& first) {
-    const analysis::BulkRegion region = bulk_region(first, c);
+  w.bulk_phi = [&s](const core::GrainState& first) {
+    const analysis::BulkRegion region = bulk_region(first, s);
     return std::function<double(const core::GrainState&)>([region](const core::GrainState& s) {
       return s.has_shapes() ? analysis::exact_fraction_shaped(s, region).phi : analysis::exact_fraction(s, region).phi;
     });
@@ -85,32 +83,8 @@ std::string ledger_config_json(const Config& c_in) {
   return j.dump();
 }
 
-ledger::Box ledger_box(const Config& c) {
-  ledger::Box b;
-  if (c.container.kind == ContainerKind::PeriodicBox) {
-    const core::Scene sc = scene_for(c, c.campaign.medium);
-    b.periodic = {true, true, false};
-    b.lower = {sc.periodic.x_lo, sc.periodic.y_lo, 0.0};
-    b.edges = {sc.periodic.x_hi - sc.periodic.x_lo, sc.periodic.y_hi - sc.periodic.y_lo, 0.0};
-  }
-  return b;
-}
-
-analysis::MeasureOptions measure_options(const Config& c) {
-  analysis::MeasureOptions o;
-  // "Diameters" of the equal-volume sphere (the sphere's own for spheres).
-  o.margin = c.measure.bulk_margin_diameters * 2.0 * equal_volume_radius(c.grains);
-  o.margin_diameters = c.measure.bulk_margin_diameters;
-  o.constrained_contacts = c.stability.constrained_contacts;
-  if (c.container.kind == ContainerKind::PeriodicBox) {
-    o.period_x = c.container.size_x;
-    o.period_y = c.container.size_y;
-  }
-  return o;
-}
-
-analysis::StepMeasures measure(const core::Engine& e, const Config& c, const analysis::Parent* parent) {
-  return analysis::measure_state(e, measure_options(c), parent);
+analysis::StepMeasures measure(const core::Engine& e, const Setup& s, const analysis::Parent* parent) {
+  return analysis::measure_state(e, s.measure, parent);
 }
 
 namespace {
@@ -165,12 +139,13 @@ SedimentationSpec sedimentation_spec(const Config& c) {
 }
 }  // namespace
 
-std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
+std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const std::atomic<bool>* stop,
                                       const ProgressFn& progress, const PreparationCheckpoints* checkpoints) {
+  const Config& c = s.config;
   const auto t0 = std::chrono::steady_clock::now();
   const ledger::PreparationPoint* restart = checkpoints ? checkpoints->restart : nullptr;
-  const core::Scene scene = scene_for(c, c.preparation.medium);
-  core::Engine prep = restart ? core::Engine(scene, restart->state) : core::Engine(scene, insertion_lattice(sedimentation_spec(c)));
+  core::Engine prep = restart ? core::Engine(s.preparation, restart->state)
+                              : core::Engine(s.preparation, insertion_lattice(sedimentation_spec(c)));
   // Counts before the first step of this run (a restored engine's own
   // construction is not part of the preparation), and those of earlier runs.
   core::NarrowPhaseCounters counted = prep.shaped() ? prep.narrow_phase_counters() : core::NarrowPhaseCounters{};
@@ -205,8 +180,8 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   // Stopped between checks, so the state is on the schedule: a restart from it continues exactly.
   if (out.interrupted && saving && checkpoints->on_interrupt) save();
   // Step 0 continues in the campaign scene (the paper: μ = 1000, η = 0).
-  auto engine = std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), prep.checkpoint());
-  analysis::StepMeasures m = measure(prep, c);
+  auto engine = std::make_unique<core::Engine>(s.campaign, prep.checkpoint());
+  analysis::StepMeasures m = measure(prep, s);
   auto& r = result.record;
   r.removed_id = -1;
   r.removed_z = -1;
@@ -222,7 +197,8 @@ std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const
   return engine;
 }
 
-std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k, const std::vector<std::int32_t>& z) {
+std::size_t choose_grain(const core::Engine& e, const Setup& setup, std::int64_t k, const std::vector<std::int32_t>& z) {
+  const Config& c = setup.config;
   const auto& s = e.grains();
   const SelectionRule rule = c.campaign.selection.rule;
   std::vector<std::size_t> candidates;
@@ -230,7 +206,7 @@ std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k,
     candidates.resize(s.size());
     for (std::size_t i = 0; i < s.size(); ++i) candidates[i] = i;
   } else if (rule == SelectionRule::Bulk) {
-    const analysis::BulkRegion b = bulk_region(s, c);
+    const analysis::BulkRegion b = bulk_region(s, setup);
     for (std::size_t i = 0; i < s.size(); ++i)
       if (b.contains(s.position[i])) candidates.push_back(i);
   } else {
@@ -246,13 +222,14 @@ std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k,
   return candidates[pick];
 }
 
-StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const std::atomic<bool>* stop,
+StepResult removal_step(core::Engine& e, const Setup& s, std::int64_t k, const std::atomic<bool>* stop,
                         const ProgressFn& progress, const FrameHook* frames) {
+  const Config& c = s.config;
   const auto t0 = std::chrono::steady_clock::now();
   StepResult result;
   auto& r = result.record;
-  const analysis::StepMeasures before = measure(e, c);
-  const std::size_t idx = choose_grain(e, c, k, before.contacts.z);
+  const analysis::StepMeasures before = measure(e, s);
+  const std::size_t idx = choose_grain(e, s, k, before.contacts.z);
   const core::GrainState parent = e.grains();
   const std::int64_t removed_id = static_cast<std::int64_t>(parent.id[idx]);
   e.remove_grain(parent.id[idx]);
@@ -262,7 +239,7 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   sched.max_time = c.campaign.max_relax_time;
   sched.first_check = c.campaign.first_check_steps;
   sched.max_interval = c.campaign.check_interval;
-  sched.window = rest_window(c, e.dt());
+  sched.window = rest_window(s, e.dt());
   const std::int64_t start = e.step_count();
   const RelaxOutcome out = relax(e, thresholds(c), sched, stop, [&](const core::Engine& en, const core::StabilityCertificate& cert) {
     if (!progress) return;
@@ -279,7 +256,7 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   result.interrupted = out.interrupted;
   if (out.interrupted) return result;
   const analysis::Parent from{parent, before, removed_id};
-  analysis::StepMeasures after = measure(e, c, &from);
+  analysis::StepMeasures after = measure(e, s, &from);
   analysis::record_measures(after, r);
   result.observables.narrow_phase = narrow_phase_summary(e, counted);
   result.observables.displacement = std::move(after.displacement);
@@ -293,15 +270,15 @@ StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const 
   return result;
 }
 
-std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Config& c) {
-  return std::make_unique<core::Engine>(scene_for(c, c.campaign.medium), led.read_state(k));
+std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Setup& s) {
+  return std::make_unique<core::Engine>(s.campaign, led.read_state(k));
 }
 
-CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Config& c, const std::atomic<bool>* stop,
+CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Setup& s, const std::atomic<bool>* stop,
                             const ProgressFn& progress, const CommittedFn& committed) {
-  for (std::int64_t k = led.steps(); k <= c.campaign.removals; ++k) {
+  for (std::int64_t k = led.steps(); k <= s.config.campaign.removals; ++k) {
     if (stop && stop->load()) return CampaignStatus::Interrupted;
-    StepResult res = removal_step(e, c, k, stop, progress);
+    StepResult res = removal_step(e, s, k, stop, progress);
     if (res.interrupted) return CampaignStatus::Interrupted;
     const ledger::StepRecord& stored = led.append(e.checkpoint(), res.record, res.observables);
     if (committed) committed(stored);

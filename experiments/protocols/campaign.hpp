@@ -12,6 +12,7 @@
 #include "core/engine.hpp"
 #include "analysis/step_measures.hpp"
 #include "experiments/config.hpp"
+#include "experiments/setup.hpp"
 #include "experiments/protocols/relaxation.hpp"
 #include "ledger/ledger.hpp"
 #include "ledger/preparation.hpp"
@@ -47,23 +48,15 @@ struct StepResult {
 /// result; threads are provenance).
 std::string ledger_config_json(const Config& c);
 
-/// The simulation box a ledger records for the config (H5MD box, XDMF export,
-/// minimum images in analysis): periodic x and y for a periodic box, none for a cylinder.
-ledger::Box ledger_box(const Config& c);
-
-/// The config's measure options: the bulk margin in equal-volume grain
-/// diameters, the constrained contact count, the periodic edges.
-analysis::MeasureOptions measure_options(const Config& c);
-
-/// analysis::measure_state of the engine's state with the config's options
+/// analysis::measure_state of the engine's state with the setup's options
 /// (against `parent` when given): what the campaign records.
-analysis::StepMeasures measure(const core::Engine& e, const Config& c, const analysis::Parent* parent = nullptr);
+analysis::StepMeasures measure(const core::Engine& e, const Setup& s, const analysis::Parent* parent = nullptr);
 
 /// The rest window of a removal's relaxation: the config's tolerances
 /// (`stability.window`), its length in steps of `dt` (0 when the config's
 /// window time is 0), and the bulk φ measured in the region that the window's
 /// first state fixes, so that grains moving, not the region, change it.
-RestWindow rest_window(const Config& c, double dt);
+RestWindow rest_window(const Setup& s, double dt);
 
 /// Checkpoints of a preparation in progress (ledger/preparation.hpp).
 struct PreparationCheckpoints {
@@ -83,17 +76,17 @@ struct PreparationCheckpoints {
 /// as it goes and may start from one; the result is bit-for-bit that of an
 /// uninterrupted preparation. `result.record.simulated_time` and
 /// `relaxation_steps` count the whole preparation, `wall_time` all its runs.
-std::unique_ptr<core::Engine> prepare(const Config& c, StepResult& result, const std::atomic<bool>* stop,
+std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const std::atomic<bool>* stop,
                                       const ProgressFn& progress, const PreparationCheckpoints* checkpoints = nullptr);
 
 /// Removal step k (k >= 1) on an engine holding the state of step k - 1:
 /// choose, remove, relax, measure. Throws core::Error or std::runtime_error
 /// ("no grain matches the selection rule").
-StepResult removal_step(core::Engine& e, const Config& c, std::int64_t k, const std::atomic<bool>* stop,
+StepResult removal_step(core::Engine& e, const Setup& s, std::int64_t k, const std::atomic<bool>* stop,
                         const ProgressFn& progress, const FrameHook* frames = nullptr);
 
 /// Which grain (storage index) step k removes, by the config's rule.
-std::size_t choose_grain(const core::Engine& e, const Config& c, std::int64_t k, const std::vector<std::int32_t>& z);
+std::size_t choose_grain(const core::Engine& e, const Setup& s, std::int64_t k, const std::vector<std::int32_t>& z);
 
 /// Outcome of running a campaign loop.
 enum class CampaignStatus { Complete, Interrupted };
@@ -103,10 +96,10 @@ using CommittedFn = std::function<void(const ledger::StepRecord&)>;
 
 /// Commit removal steps ledger.steps() .. c.campaign.removals into `led`,
 /// starting from `e` holding the state of the last committed step.
-CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Config& c, const std::atomic<bool>* stop,
+CampaignStatus run_campaign(ledger::Ledger& led, core::Engine& e, const Setup& s, const std::atomic<bool>* stop,
                             const ProgressFn& progress, const CommittedFn& committed = {});
 
 /// An engine in the campaign scene restored from a committed step.
-std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Config& c);
+std::unique_ptr<core::Engine> restore(const ledger::Ledger& led, std::int64_t k, const Setup& s);
 
 }  // namespace jamlab::experiments

@@ -44,14 +44,14 @@ const core::Checkpoint& prepared(int shape) {
   const experiments::Config c = shape_config(shape);
   experiments::StepResult result;
   const std::atomic<bool> stop{false};
-  std::unique_ptr<core::Engine> e = experiments::prepare(c, result, &stop, {});
+  std::unique_ptr<core::Engine> e = experiments::prepare(experiments::resolve(c), result, &stop, {});
   return cache.emplace(shape, e->checkpoint()).first->second;
 }
 
 void BM_StepByShape(benchmark::State& st) {
   const int shape = static_cast<int>(st.range(0));
   const experiments::Config c = shape_config(shape);
-  core::Engine e(experiments::scene_for(c, c.campaign.medium), prepared(shape));
+  core::Engine e(experiments::resolve(c).campaign, prepared(shape));
   const double n = static_cast<double>(e.grains().size());
   constexpr std::int64_t kPerCall = 10;
   for (auto _ : st) e.step(kPerCall);

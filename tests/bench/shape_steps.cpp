@@ -63,12 +63,12 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir.parent_path());
     experiments::StepResult r;
     const std::atomic<bool> stop{false};
-    std::unique_ptr<core::Engine> e = experiments::prepare(c, r, &stop, {});
+    std::unique_ptr<core::Engine> e = experiments::prepare(experiments::resolve(c), r, &stop, {});
     ledger::Ledger::create(dir, experiments::ledger_config_json(c), ledger::Provenance::current(1), e->checkpoint(),
                            r.record, r.observables);
   }
   const core::Checkpoint cp = ledger::Ledger::open(dir).read_state(0);
-  core::Scene scene = experiments::scene_for(c, c.campaign.medium);
+  core::Scene scene = experiments::resolve(c).campaign;
   scene.threads = threads;
   core::Engine e(scene, cp);
   const auto t0 = std::chrono::steady_clock::now();

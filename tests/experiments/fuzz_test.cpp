@@ -5,7 +5,7 @@
 // Two fuzzers share the checks. The structured one mutates the JSON document
 // (delete, rename, retype, nest, add keys, rescale numbers); the raw one
 // mutates the text (truncation, stray characters, numbers beyond the double
-// range). Every mutant is checked in-process (parse_config, scene_for, and the
+// range). Every mutant is checked in-process (parse_config, resolve, and the
 // preparation's set-up with the stop flag already raised: insertion and the
 // engines, where core validates the scene, without the settling); a sample of
 // them is also run through the jamlab binary, with a campaign small enough to
@@ -61,8 +61,7 @@ Judged judge(const std::string& text) {
   Judged j;
   try {
     const experiments::Config c = experiments::parse_config(text);
-    (void)experiments::scene_for(c, c.preparation.medium);
-    (void)experiments::scene_for(c, c.campaign.medium);
+    const experiments::Setup setup = experiments::resolve(c);
     j.has_from = c.from.has_value();
     // The insertion lattice enumerates a whole layer of the container however
     // few grains there are (Robustness.WideContainer... documents
@@ -74,7 +73,7 @@ Judged judge(const std::string& text) {
     if (!j.has_from && c.grains.count <= 3000 && per_side < 300) {
       const std::atomic<bool> stop{true};  // raised: prepare() builds everything, then stops before settling
       experiments::StepResult r0;
-      const auto engine = experiments::prepare(c, r0, &stop, {});
+      const auto engine = experiments::prepare(setup, r0, &stop, {});
       const double steps = (c.preparation.max_time + static_cast<double>(c.campaign.removals) *
                                                          c.campaign.max_relax_time) / engine->dt();
       j.cheap = c.grains.count <= 100 && c.campaign.removals <= 3 && steps < 10'000 &&

@@ -61,13 +61,14 @@ std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 TEST(RecordedMeasures, EveryRecordedMeasureEqualsTheRecomputedOne) {
   TempDir tmp;
   const experiments::Config c = small_campaign();
+  const experiments::Setup s = experiments::resolve(c);
   experiments::StepResult prep;
-  auto e = experiments::prepare(c, prep, nullptr, {});
+  auto e = experiments::prepare(s, prep, nullptr, {});
   ASSERT_FALSE(prep.interrupted);
   auto led = ledger::Ledger::create(tmp.path / "m.ledger", experiments::ledger_config_json(c),
                                     ledger::Provenance::current(1), e->checkpoint(), prep.record, prep.observables,
-                                    experiments::ledger_box(c));
-  ASSERT_EQ(experiments::run_campaign(led, *e, c, nullptr, {}), experiments::CampaignStatus::Complete);
+                                    s.box);
+  ASSERT_EQ(experiments::run_campaign(led, *e, s, nullptr, {}), experiments::CampaignStatus::Complete);
   ASSERT_EQ(led.steps(), 3);
 
   const Field doubles[] = {{"phi_before", &experiments::StepMeasures::phi_before},
@@ -78,7 +79,7 @@ TEST(RecordedMeasures, EveryRecordedMeasureEqualsTheRecomputedOne) {
                            {"chi_theta", &experiments::StepMeasures::chi_theta},
                            {"chi_theta_normalised", &experiments::StepMeasures::chi_theta_normalised},
                            {"s2", &experiments::StepMeasures::s2}};
-  experiments::Recomputer rc(led, c);
+  experiments::Recomputer rc(led, s);
   for (std::int64_t k = 0; k < led.steps(); ++k) {
     const experiments::StepMeasures recorded = experiments::measures_of(led.summary(k));
     const experiments::StepMeasures recomputed = rc.step(k);
@@ -103,7 +104,7 @@ TEST(RecordedMeasures, EveryRecordedMeasureEqualsTheRecomputedOne) {
     }
   }
   // Out of order too: a step recomputed without the previous one cached.
-  experiments::Recomputer cold(led, c);
+  experiments::Recomputer cold(led, s);
   EXPECT_EQ(experiments::measures_difference(cold.step(2), experiments::measures_of(led.summary(2))), "");
   EXPECT_EQ(experiments::measures_difference(cold.step(1), experiments::measures_of(led.summary(1))), "");
 }

@@ -164,18 +164,18 @@ TEST(Replay, AlteredStateIsCaughtAndTheDifferingFieldNamed) {
   TempDir tmp("replay-altered");
   // A real campaign step made in this process with the library jamlab uses:
   // step 0 from the preparation, step 1 from one removal.
-  const auto c = experiments::parse_config(tiny_config(50, 1).dump());
+  const auto s = experiments::resolve(experiments::parse_config(tiny_config(50, 1).dump()));
   experiments::StepResult r0;
-  auto engine = experiments::prepare(c, r0, nullptr, {});
+  auto engine = experiments::prepare(s, r0, nullptr, {});
   const core::Checkpoint cp0 = engine->checkpoint();
-  const experiments::StepResult r1 = experiments::removal_step(*engine, c, 1, nullptr, {});
+  const experiments::StepResult r1 = experiments::removal_step(*engine, s, 1, nullptr, {});
   ASSERT_FALSE(r1.interrupted);
   const core::Checkpoint cp1 = engine->checkpoint();
   ASSERT_FALSE(cp1.pair_springs.empty()) << "a settled packing has tangential springs";
 
   /// A ledger holding step 0 and `state` as step 1 with step 1's true record.
   auto make = [&](const fs::path& dir, const core::Checkpoint& state) {
-    auto led = ledger::Ledger::create(dir, experiments::ledger_config_json(c), ledger::Provenance::current(0), cp0,
+    auto led = ledger::Ledger::create(dir, experiments::ledger_config_json(s.config), ledger::Provenance::current(0), cp0,
                                       r0.record, r0.observables);
     led.append(state, r1.record, r1.observables);
   };

@@ -65,8 +65,7 @@ Layer gliding_layer(double vx) {
 
 /// The defaults' window for an engine, without the bulk φ (a single layer has no bulk).
 experiments::RestWindow default_window(const core::Engine& e) {
-  experiments::Config c;
-  experiments::RestWindow w = experiments::rest_window(c, e.dt());
+  experiments::RestWindow w = experiments::rest_window(experiments::resolve(experiments::Config{}), e.dt());
   w.bulk_phi = {};
   return w;
 }
@@ -195,13 +194,14 @@ bool same_positions(const core::GrainState& x, const core::GrainState& y) {
 }
 
 TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRestart) {
-  experiments::Config c = small_campaign(1);
+  const experiments::Config c = small_campaign(1);
+  const experiments::Setup s = experiments::resolve(c);
   experiments::StepResult prep;
-  auto e = experiments::prepare(c, prep, nullptr, {});
+  auto e = experiments::prepare(s, prep, nullptr, {});
   ASSERT_TRUE(prep.record.certificate.passed);
   const core::Checkpoint start = e->checkpoint();
   for (std::int64_t k = 1; k <= c.campaign.removals; ++k) {
-    const auto res = experiments::removal_step(*e, c, k, nullptr, {});
+    const auto res = experiments::removal_step(*e, s, k, nullptr, {});
     ASSERT_TRUE(res.record.certificate.passed) << "removal " << k;
     const auto& cert = res.record.certificate;
     EXPECT_GE(cert.window_steps, std::llround(c.rest_window.time / e->dt())) << "removal " << k;
@@ -213,9 +213,9 @@ TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRes
     EXPECT_TRUE(std::isfinite(res.record.displacement_avg_constrained));
     // Stepped one more window, the packing stays within the tolerances.
     const core::GrainState settled = e->grains();
-    core::Engine more(experiments::scene_for(c, c.campaign.medium), e->checkpoint());
+    core::Engine more(s.campaign, e->checkpoint());
     more.step(std::llround(c.rest_window.time / more.dt()));
-    experiments::RestWindow w = experiments::rest_window(c, more.dt());
+    experiments::RestWindow w = experiments::rest_window(s, more.dt());
     std::vector<std::int32_t> z(settled.size(), 0);
     for (const auto& ct : more.contacts()) {
       ++z[ct.i];
@@ -228,11 +228,11 @@ TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRes
   const core::GrainState one_thread = e->grains();
 
   // Three threads (parallel from any grain count), and a fresh engine from the step-0 checkpoint.
-  experiments::Config c3 = small_campaign(3);
-  core::Scene sc3 = experiments::scene_for(c3, c3.campaign.medium);
+  const experiments::Setup s3 = experiments::resolve(small_campaign(3));
+  core::Scene sc3 = s3.campaign;
   sc3.parallel_min_grains = 1;
   core::Engine e3(sc3, start);
-  for (std::int64_t k = 1; k <= c.campaign.removals; ++k) experiments::removal_step(e3, c3, k, nullptr, {});
+  for (std::int64_t k = 1; k <= c.campaign.removals; ++k) experiments::removal_step(e3, s3, k, nullptr, {});
   EXPECT_TRUE(same_positions(one_thread, e3.grains()));
 }
 
