@@ -143,7 +143,10 @@ int verb_sweep_run(const RunArgs& a, int threads, bool quiet) {
   sw::RunOptions o;
   o.jobs = a.jobs;
   o.retries = a.retries;
-  o.threads = threads;
+  // One thread per task unless --threads says otherwise: K tasks then keep
+  // K cores busy without spinning against each other (OpenMP's default
+  // would start a thread per core in every task). Results do not depend on it.
+  o.threads = threads > 0 ? threads : 1;
   o.quiet = quiet;
   o.jamlab = self_binary();
   if (a.mpi) return sw::run_mpi(a.dir, tasks, o, stop_flag());
