@@ -2,11 +2,13 @@
 add_library(jamlab_core
   contact_law.cpp
   engine.cpp
+  engine_setup.cpp
   engine_measures.cpp
   error.cpp
   force_kernel.cpp
   grain_state.cpp
   narrow_phase.cpp
+  narrow_phase_walls.cpp
   neighbour_list.cpp
   rigid_body.cpp
   rng.cpp

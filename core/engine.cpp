@@ -1,3 +1,5 @@
+// Engine time stepping: the time step and its limits, the velocity-Verlet
+// step with its passes over grains, the blow-up checks.
 #include "core/engine.hpp"
 
 #include <omp.h>
@@ -5,9 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "core/contact_law.hpp"
+#include "core/engine_detail.hpp"
 #include "core/force_kernel.hpp"
 #include "core/quat.hpp"
 #include "core/rigid_body.hpp"
@@ -15,237 +17,8 @@
 
 namespace jamlab::core {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
-
-/// Sets the OpenMP thread count for the lifetime of a call and restores it.
-class ThreadScope {
- public:
-  explicit ThreadScope(int threads) : saved_(omp_get_max_threads()) {
-    if (threads > 0) omp_set_num_threads(threads);
-  }
-  ~ThreadScope() { omp_set_num_threads(saved_); }
-
- private:
-  int saved_;
-};
-}  // namespace
-
-Wall Wall::plane(Vec3 p, Vec3 n, std::string name) {
-  Wall w;
-  w.kind = Kind::Plane;
-  w.point = p;
-  const double l = norm(n);
-  w.normal = l > 0 ? n / l : Vec3{0, 0, 1};
-  w.name = std::move(name);
-  return w;
-}
-
-Wall Wall::cylinder(double r, double cx, double cy) {
-  Wall w;
-  w.kind = Kind::Cylinder;
-  w.point = {cx, cy, 0};
-  w.radius = r;
-  w.name = "cylinder";
-  return w;
-}
-
-namespace {
-void validate_grain(const GrainSpec& g, const Scene& sc, std::size_t index) {
-  const std::string where = "grain " + std::to_string(index) + ": ";
-  if (!(g.radius > 0.0) || !std::isfinite(g.radius))
-    throw Error(ErrorKind::InvalidScene, where + "radius must be > 0, got " + fmt(g.radius));
-  if (!(g.density > 0.0) || !std::isfinite(g.density))
-    throw Error(ErrorKind::InvalidScene, where + "density must be > 0, got " + fmt(g.density));
-  if (!is_finite(g.position) || !is_finite(g.velocity) || !is_finite(g.angular_velocity))
-    throw Error(ErrorKind::InvalidScene, where + "position and velocities must be finite");
-  if (g.shaped()) {
-    const std::string why = validate(Superellipsoid{g.semi_axes.x, g.semi_axes.y, g.semi_axes.z, g.exponent});
-    if (!why.empty()) throw Error(ErrorKind::InvalidScene, where + why);
-    const double qn = norm2(g.orientation);
-    if (!(std::abs(qn - 1.0) < 1e-6))
-      throw Error(ErrorKind::InvalidScene, where + "orientation must be a unit quaternion, |q|^2 = " + fmt(qn));
-  }
-  if (sc.fluid.density >= g.density)
-    throw Error(ErrorKind::InvalidScene, where + "fluid density " + fmt(sc.fluid.density) +
-                                             " >= grain density " + fmt(g.density) +
-                                             ": grains would not settle");
-}
-
-void push_grain(GrainState& s, const GrainSpec& g, GrainId id) {
-  // What differs between a sphere and a superellipsoid: size, mass, moments, orientation.
-  double radius, m, inertia_scalar;
-  Vec3 axes, moments;
-  double exponent = 2.0;
-  Quat q{};
-  if (g.shaped()) {
-    if (!s.has_shapes()) s.fill_sphere_shapes();
-    const Superellipsoid sh{g.semi_axes.x, g.semi_axes.y, g.semi_axes.z, g.exponent};
-    radius = bounding_radius(sh);
-    m = mass(sh, g.density);
-    moments = inertia(sh, g.density);
-    // Scalar inertia of a shaped grain: the mean principal moment (only
-    // used for scales, e.g. the time-step limit; the dynamics use all three).
-    inertia_scalar = (moments.x + moments.y + moments.z) / 3.0;
-    axes = g.semi_axes;
-    exponent = g.exponent;
-    q = normalised(g.orientation);
-  } else {
-    radius = g.radius;
-    m = g.density * (4.0 / 3.0 * kPi * g.radius * g.radius * g.radius);
-    inertia_scalar = 0.4 * m * g.radius * g.radius;
-    axes = {radius, radius, radius};
-    moments = {inertia_scalar, inertia_scalar, inertia_scalar};
-  }
-  // Every array grows by one (zero-initialised: forces, torques, image counts), then the new slot is filled.
-  const bool shapes = g.shaped() || s.has_shapes();
-  for_each_grain_array(s, [&](const GrainField& f, auto& v) {
-    if (f.presence == Presence::Always || shapes) v.emplace_back();
-  });
-  const std::size_t k = s.size() - 1;
-  s.id[k] = id;
-  s.position[k] = g.position;
-  s.velocity[k] = g.velocity;
-  s.angular_velocity[k] = g.angular_velocity;
-  s.orientation[k] = q;
-  s.radius[k] = radius;
-  s.mass[k] = m;
-  s.inertia[k] = inertia_scalar;
-  s.density[k] = g.density;
-  if (shapes) {
-    s.semi_axes[k] = axes;
-    s.exponent[k] = exponent;
-    s.principal_inertia[k] = moments;
-  }
-}
-}  // namespace
-
-namespace {
-/// Gravity with its zero components as +0.0 (a -0.0 would start force sums
-/// at -0.0, which the branch-free gather of sphere_contacts.hpp relies on not happening).
-Scene normalised(Scene sc) {
-  sc.gravity = sc.gravity + Vec3{0.0, 0.0, 0.0};
-  return sc;
-}
-}  // namespace
-
-Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene_(normalised(scene)) {
-  validate_scene();
-  state_.reserve(grains.size());
-  for (std::size_t k = 0; k < grains.size(); ++k) {
-    validate_grain(grains[k], scene_, k);
-    push_grain(state_, grains[k], next_id_++);
-  }
-  choose_dt();
-  const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
-  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax, dt_);
-  ThreadScope ts(scene_.threads);
-  // Wrap into the periodic box, then the initial forces F(0) at x(0), v(0).
-  for (std::size_t k = 0; k < state_.size(); ++k) {
-    Vec3& p = state_.position[k];
-    const Periodicity& pb = scene_.periodic;
-    if (pb.x) { const double L = pb.x_hi - pb.x_lo; while (p.x < pb.x_lo) { p.x += L; --state_.image_x[k]; } while (p.x >= pb.x_hi) { p.x -= L; ++state_.image_x[k]; } }
-    if (pb.y) { const double L = pb.y_hi - pb.y_lo; while (p.y < pb.y_lo) { p.y += L; --state_.image_y[k]; } while (p.y >= pb.y_hi) { p.y -= L; ++state_.image_y[k]; } }
-  }
-  kernel_->rebuild(state_);
-  kernel_->compute(state_, current_velocities(), dt_, false);
-  reset_energy_baseline();
-}
-
-Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(scene)) {
-  validate_scene();
-  state_ = cp.grains;
-  step_ = cp.step;
-  time_ = cp.time;
-  next_id_ = cp.next_id;
-  choose_dt();
-  // The time step is part of the state: a packing keeps the dt it was made
-  // with (dt_fraction is resolved once, when the first engine is built, and a
-  // later removal of the lightest grain must not change it on resume). An
-  // explicit integration.dt in the scene overrides it (a branch that sets dt).
-  if (scene_.integration.dt <= 0.0 && cp.dt > 0.0) dt_ = cp.dt;
-  const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
-  kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax, dt_);
-  ThreadScope ts(scene_.threads);
-  kernel_->rebuild(state_);
-  // Springs back into their slots (both lists sorted by ids = storage order).
-  auto& pl = kernel_->pairs;
-  std::size_t q = 0;
-  for (const PairSpring& ps : cp.pair_springs) {
-    const auto ia = index_of(ps.id_a), ib = index_of(ps.id_b);
-    if (!ia || !ib) throw Error(ErrorKind::UnknownGrain, "checkpoint spring names an absent grain");
-    while (q < pl.size() && (pl.i[q] < *ia || (pl.i[q] == *ia && pl.j[q] < *ib))) ++q;
-    if (q >= pl.size() || pl.i[q] != *ia || pl.j[q] != *ib)
-      throw Error(ErrorKind::InvalidScene, "checkpoint spring for a pair that is not in contact range");
-    pl.spring[q] = ps.spring;
-  }
-  const std::size_t n = state_.size();
-  for (const WallSpring& ws : cp.wall_springs) {
-    const auto i = index_of(ws.id);
-    if (!i || ws.wall >= scene_.walls.size())
-      throw Error(ErrorKind::UnknownGrain, "checkpoint wall spring names an absent grain or wall");
-    kernel_->walls.spring[ws.wall * n + *i] = ws.spring;
-  }
-  // Warm starts back (a warm start marks a live contact, as in the running engine).
-  q = 0;
-  for (const PairWarmStart& pw : cp.pair_warm) {
-    const auto ia = index_of(pw.id_a), ib = index_of(pw.id_b);
-    if (!ia || !ib) throw Error(ErrorKind::UnknownGrain, "checkpoint warm start names an absent grain");
-    while (q < pl.size() && (pl.i[q] < *ia || (pl.i[q] == *ia && pl.j[q] < *ib))) ++q;
-    if (q >= pl.size() || pl.i[q] != *ia || pl.j[q] != *ib || pl.warm.size() != pl.size())
-      throw Error(ErrorKind::InvalidScene, "checkpoint warm start for a pair that is not in contact range");
-    pl.warm[q] = ContactWarmStart{pw.normal, 1};
-    pl.flags[q] |= kTouching;
-  }
-  for (const WallWarmStart& ww : cp.wall_warm) {
-    const auto i = index_of(ww.id);
-    if (!i || ww.wall >= scene_.walls.size() || kernel_->walls.warm.size() != scene_.walls.size() * n)
-      throw Error(ErrorKind::UnknownGrain, "checkpoint wall warm start names an absent grain or wall");
-    kernel_->walls.warm[ww.wall * n + *i] = ContactWarmStart{ww.normal, 1};
-    kernel_->walls.flags[ww.wall * n + *i] |= kTouching;
-  }
-  // Saved forces are the integrator's; evaluate contact outputs for diagnostics
-  // without touching springs, then put the saved forces back.
-  std::vector<Vec3> f = state_.force, t = state_.torque;
-  kernel_->compute(state_, current_velocities(), dt_, false);
-  state_.force = std::move(f);
-  state_.torque = std::move(t);
-  reset_energy_baseline();
-}
-
-Engine::~Engine() = default;
-
-void Engine::validate_scene() const {
-  const ContactLaw& l = scene_.law;
-  auto bad = [](const std::string& m) { throw Error(ErrorKind::InvalidScene, m); };
-  if (!(l.kn > 0.0) || !std::isfinite(l.kn)) bad("contact law: kn must be > 0, got " + fmt(l.kn));
-  if (!(l.restitution > 0.0 && l.restitution <= 1.0))
-    bad("contact law: restitution must be in (0, 1], got " + fmt(l.restitution));
-  if (!(l.friction >= 0.0)) bad("contact law: friction must be >= 0, got " + fmt(l.friction));
-  if (std::isnan(l.wall_friction)) bad("contact law: wall_friction must be a number (negative: the grains' friction)");
-  if (!(l.kt_over_kn >= 0.0)) bad("contact law: kt_over_kn must be >= 0, got " + fmt(l.kt_over_kn));
-  if (!(l.ct_over_cn >= 0.0)) bad("contact law: ct_over_cn must be >= 0, got " + fmt(l.ct_over_cn));
-  if (!(scene_.fluid.viscosity >= 0.0)) bad("fluid: viscosity must be >= 0");
-  if (!(scene_.fluid.density >= 0.0)) bad("fluid: density must be >= 0");
-  if (!is_finite(scene_.gravity)) bad("gravity must be finite");
-  const Integration& in = scene_.integration;
-  if (!(in.dt >= 0.0)) bad("integration: dt must be >= 0 (0 = from the contact time)");
-  if (!(in.dt_fraction > 0.0)) bad("integration: dt_fraction must be > 0");
-  if (!(in.skin_fraction > 0.0)) bad("integration: skin_fraction must be > 0");
-  if (in.blowup_check_interval < 1) bad("integration: blowup_check_interval must be >= 1");
-  for (const Wall& w : scene_.walls)
-    if (w.kind == Wall::Kind::Cylinder && !(w.radius > 0.0)) bad("cylinder wall: radius must be > 0");
-  const Periodicity& p = scene_.periodic;
-  if (p.x && !(p.x_hi > p.x_lo)) bad("periodic x: x_hi must be > x_lo");
-  if (p.y && !(p.y_hi > p.y_lo)) bad("periodic y: y_hi must be > y_lo");
-}
+using detail::number_text;
+using detail::ThreadScope;
 
 ContactTimes Engine::limits() const {
   // Most restrictive reduced mass: two of the lightest grains, m* = m_min / 2.
@@ -264,16 +37,10 @@ void Engine::choose_dt() {
   dt_ = in.dt > 0.0 ? in.dt : in.dt_fraction * t.contact_time;
   if (dt_ > t.stability_limit && !in.force_dt) {
     throw Error(ErrorKind::TimeStepTooLarge,
-                "time step " + fmt(dt_) + " s exceeds the stability limit " + fmt(t.stability_limit) +
-                    " s (contact time t_c = " + fmt(t.contact_time) +
+                "time step " + number_text(dt_) + " s exceeds the stability limit " + number_text(t.stability_limit) +
+                    " s (contact time t_c = " + number_text(t.contact_time) +
                     " s for the lightest pair); lower dt or set integration.force_dt");
   }
-}
-
-std::optional<std::size_t> Engine::index_of(GrainId id) const {
-  const auto it = std::lower_bound(state_.id.begin(), state_.id.end(), id);
-  if (it == state_.id.end() || *it != id) return std::nullopt;
-  return static_cast<std::size_t>(it - state_.id.begin());
 }
 
 bool Engine::shaped() const { return kernel_->shaped(); }
@@ -470,9 +237,9 @@ void Engine::step(std::int64_t nsteps) {
                    : "grain " + std::to_string(s.id[w.a]) + " and wall \"" + scene_.walls[w.wall].name + "\"";
       throw Error(ErrorKind::BlowUp,
                   "blow-up at step " + std::to_string(step_) + ": " + who + " overlap by " +
-                      fmt(kern.max_overlap_fraction()) + " of the smallest radius (limit " +
-                      fmt(scene_.integration.max_overlap_fraction) + "); dt " + fmt(dt_) +
-                      " s, stability limit " + fmt(limits().stability_limit) + " s");
+                      number_text(kern.max_overlap_fraction()) + " of the smallest radius (limit " +
+                      number_text(scene_.integration.max_overlap_fraction) + "); dt " + number_text(dt_) +
+                      " s, stability limit " + number_text(limits().stability_limit) + " s");
     }
     // The closing kick of this step and the opening kick and drift of the
     // next share one pass over the grains (same arithmetic as two passes),
@@ -506,8 +273,8 @@ void Engine::step(std::int64_t nsteps) {
         if (!is_finite(view.vel[k]) || !is_finite(view.omg[k]) || !is_finite(view.pos[k]))
           throw Error(ErrorKind::BlowUp, "blow-up at step " + std::to_string(step_) + ": grain " +
                                              std::to_string(s.id[k]) +
-                                             " has a non-finite position or velocity (dt " + fmt(dt_) +
-                                             " s, stability limit " + fmt(limits().stability_limit) + " s)");
+                                             " has a non-finite position or velocity (dt " + number_text(dt_) +
+                                             " s, stability limit " + number_text(limits().stability_limit) + " s)");
       }
     }
     if (!fuse) {
@@ -545,74 +312,15 @@ void Engine::check_blowup() {
       }
       throw Error(ErrorKind::BlowUp,
                   "blow-up at step " + std::to_string(step_) + ": mechanical energy grew from " +
-                      fmt(last_energy_) + " J to " + fmt(e) + " J; fastest grain " +
+                      number_text(last_energy_) + " J to " + number_text(e) + " J; fastest grain " +
                       std::to_string(state_.size() ? state_.id[worst] : 0) + " at " +
-                      fmt(std::sqrt(std::max(vmax, 0.0))) + " m/s (dt " + fmt(dt_) +
-                      " s, stability limit " + fmt(limits().stability_limit) + " s)");
+                      number_text(std::sqrt(std::max(vmax, 0.0))) + " m/s (dt " + number_text(dt_) +
+                      " s, stability limit " + number_text(limits().stability_limit) + " s)");
     }
   }
   last_energy_ = e;
   last_active_ = d.kinetic_energy + d.elastic_energy;
   have_last_energy_ = true;
-}
-
-GrainId Engine::add_grain(const GrainSpec& spec) {
-  validate_grain(spec, scene_, state_.size());
-  ThreadScope ts(scene_.threads);
-  const std::size_t n = state_.size();
-  push_grain(state_, spec, next_id_);
-  kernel_->append_grain(n);
-  refresh_derived();
-  kernel_->rebuild(state_);
-  kernel_->compute(state_, current_velocities(), dt_, false);
-  reset_energy_baseline();
-  return next_id_++;
-}
-
-void Engine::remove_grain(GrainId id) {
-  const auto idx = index_of(id);
-  if (!idx) throw Error(ErrorKind::UnknownGrain, "no grain with id " + std::to_string(id));
-  ThreadScope ts(scene_.threads);
-  const std::size_t n = state_.size();
-  state_.erase(*idx);
-  kernel_->erase_grain(*idx, n);
-  refresh_derived();
-  kernel_->rebuild(state_);
-  // F(t) without the removed grain, at the same instant (no spring increment).
-  kernel_->compute(state_, current_velocities(), dt_, false);
-  reset_energy_baseline();
-}
-
-Checkpoint Engine::checkpoint() const {
-  Checkpoint cp;
-  cp.grains = state_;
-  cp.step = step_;
-  cp.time = time_;
-  cp.dt = dt_;
-  cp.next_id = next_id_;
-  const auto& pl = kernel_->pairs;
-  for (std::size_t p = 0; p < pl.size(); ++p) {
-    if (pl.spring[p] == Vec3{}) continue;
-    cp.pair_springs.push_back({state_.id[pl.i[p]], state_.id[pl.j[p]], pl.spring[p]});
-  }
-  const auto& wc = kernel_->walls;
-  const std::size_t n = state_.size();
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t w = 0; w < scene_.walls.size(); ++w)
-      if (!(wc.spring[w * n + k] == Vec3{}))
-        cp.wall_springs.push_back({state_.id[k], static_cast<std::uint32_t>(w), wc.spring[w * n + k]});
-  if (kernel_->shaped()) {
-    for (std::size_t p = 0; p < pl.size() && p < pl.warm.size(); ++p)
-      if (pl.warm[p].valid && (pl.flags[p] & kTouching))
-        cp.pair_warm.push_back({state_.id[pl.i[p]], state_.id[pl.j[p]], pl.warm[p].normal});
-    for (std::size_t k = 0; k < n; ++k)
-      for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-        const std::size_t slot = w * n + k;
-        if (slot < wc.warm.size() && wc.warm[slot].valid && (wc.flags[slot] & kTouching))
-          cp.wall_warm.push_back({state_.id[k], static_cast<std::uint32_t>(w), wc.warm[slot].normal});
-      }
-  }
-  return cp;
 }
 
 }  // namespace jamlab::core
