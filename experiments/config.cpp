@@ -320,6 +320,10 @@ std::vector<Field> config_fields(Config& c) {
                 }));
                 v.push_back(number("max_relax_time", c.campaign.max_relax_time,
                                    "relaxation limit per removal [s]; hitting it is recorded", 0, kInf, true));
+                v.push_back(number("medium_relaxation", c.campaign.medium_relaxation,
+                                   "limit [s] of the relaxation in the campaign's medium that ends step 0 (the "
+                                   "switch of fluid and friction, ended like a removal's relaxation; 0: none)",
+                                   0, kInf));
                 v.push_back(number("check_interval", c.campaign.check_interval,
                                    "longest certificate check period [s]", 0, kInf, true));
                 v.push_back(integer("first_check_steps", c.campaign.first_check_steps,
@@ -465,6 +469,9 @@ Config parse_stored_config(const std::string& json_text) {
   if (!has("free_force_ratio")) c.stability.free_force_ratio = c.stability.max_force_ratio;
   // Relaxations ended at the certificate alone before the rest window existed.
   if (!has("window")) c.rest_window.time = 0;
+  // Step 0 was the preparation's last state, not relaxed in the campaign's medium.
+  if (!(j.contains("campaign") && j["campaign"].is_object() && j["campaign"].contains("medium_relaxation")))
+    c.campaign.medium_relaxation = 0;
   return c;
 }
 

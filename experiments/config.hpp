@@ -113,6 +113,10 @@ struct CampaignConfig {
   PhaseMedium medium{1000.0, 0.0, 0.0};   ///< μ, η, ρ_f during relaxations (the paper: 1000, 0)
   SelectionConfig selection;              ///< removal rule
   double max_relax_time = 1.0;            ///< relaxation limit per removal [s]
+  /// Limit [s] of the relaxation in the campaign's medium that ends the
+  /// preparation, sealed into step 0, so that the switch of medium (fluid
+  /// to air, μ to the campaign's) is not carried by removal 1 (0: none).
+  double medium_relaxation = 1.0;
   double check_interval = 0.002;          ///< longest certificate check period [s]
   std::int64_t first_check_steps = 50;    ///< first check after this many steps, then doubling
   /// Offset of this ledger's step numbers in the RNG counter: a branch from

@@ -84,6 +84,9 @@ ledger::Ledger prepare_into(const std::string& dir, const Setup& s, ledger::Prep
                                     "` continues it"};
     throw Failure{kRunFailed, "interrupted during preparation: no ledger was created"};
   }
+  if (const auto& sw = r0.medium_switch; sw.steps >= 0)
+    spdlog::info("settled in the campaign's medium: phi {:.4f} -> {:.4f} in {:.3f} s{}", sw.phi_before,
+                 r0.record.phi_after, sw.time, sw.hit_limit ? " -- HIT campaign.medium_relaxation: not at rest" : "");
   spdlog::info("prepared: phi {:.4f}, Z {:.2f}, {} steps ({:.3f} s simulated){}", r0.record.phi_after,
                r0.record.mean_z, r0.record.relaxation_steps, r0.record.simulated_time,
                r0.record.certificate.hit_step_limit ? " -- HIT THE TIME LIMIT: not certified stable" : "");

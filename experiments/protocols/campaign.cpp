@@ -181,16 +181,43 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
   if (out.interrupted && saving && checkpoints->on_interrupt) save();
   // Step 0 continues in the campaign scene (the paper: μ = 1000, η = 0).
   auto engine = std::make_unique<core::Engine>(s.campaign, prep.checkpoint());
-  analysis::StepMeasures m = measure(prep, s);
+  take_narrow();
+  RelaxOutcome last = out;
+  if (!out.interrupted && c.campaign.medium_relaxation > 0) {
+    // Buoyancy, drag and friction change at once; the packing settles into
+    // the new medium here, so that removal 1 measures a removal only.
+    const core::NarrowPhaseCounters counted_campaign =
+        engine->shaped() ? engine->narrow_phase_counters() : core::NarrowPhaseCounters{};
+    if (engine->shaped()) engine->take_narrow_phase_failures();
+    RelaxSchedule sw;
+    sw.max_time = c.campaign.medium_relaxation;
+    sw.first_check = c.campaign.first_check_steps;
+    sw.max_interval = c.campaign.check_interval;
+    sw.window = rest_window(s, engine->dt());
+    result.medium_switch.phi_before = measure(*engine, s).phi;
+    last = relax(*engine, thresholds(c), sw, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
+      if (!progress) return;
+      Progress p = preparation_progress(e, cert);
+      p.phase = "medium switch";
+      progress(p);
+    });
+    accumulate(narrow, narrow_phase_summary(*engine, counted_campaign));
+    result.medium_switch.steps = last.steps;
+    result.medium_switch.time = last.time;
+    result.medium_switch.hit_limit = last.hit_limit;
+    // No point is saved: a resume redoes the switch from the last one, bit for bit.
+    result.interrupted = last.interrupted;
+  }
+  analysis::StepMeasures m = result.medium_switch.steps >= 0 ? measure(*engine, s) : measure(prep, s);
   auto& r = result.record;
   r.removed_id = -1;
   r.removed_z = -1;
   analysis::record_measures(m, r);
-  take_narrow();
   result.observables.narrow_phase = narrow;
-  r.relaxation_steps = out.steps;
-  r.simulated_time = out.time;
-  r.certificate = ledger::Certificate::from(out.certificate, out.hit_limit);
+  r.relaxation_steps = out.steps + std::max<std::int64_t>(0, result.medium_switch.steps);
+  r.simulated_time = out.time + (result.medium_switch.steps >= 0 ? last.time : 0.0);
+  r.certificate = ledger::Certificate::from(last.certificate, out.hit_limit || last.hit_limit);
+  if (result.medium_switch.steps >= 0) record_window(last.window, r.certificate);
   r.rng = {c.seed, static_cast<std::uint64_t>(core::RngPurpose::Insertion)};
   r.wall_time = earlier_wall + seconds_since(t0);
   result.observables.contact_number = std::move(m.contacts.z);

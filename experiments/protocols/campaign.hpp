@@ -41,6 +41,14 @@ struct StepResult {
   ledger::StepRecord record;        ///< record (the ledger fills hashes and build fields)
   ledger::GrainObservables observables; ///< per-grain contact numbers and displacements
   bool interrupted = false;         ///< abandoned by a stop request: do not commit
+  /// Step 0 only: the relaxation in the campaign's medium that ended the
+  /// preparation (steps -1: none ran, campaign.medium_relaxation = 0).
+  struct MediumSwitch {
+    std::int64_t steps = -1;        ///< steps it took
+    double time = 0;                ///< simulated time [s]
+    double phi_before = 0;          ///< bulk φ at its start (the preparation's last state)
+    bool hit_limit = false;         ///< ran to campaign.medium_relaxation without passing
+  } medium_switch;
 };
 
 /// The resolved config as stored in a ledger: canonical JSON without the
@@ -71,11 +79,15 @@ struct PreparationCheckpoints {
 };
 
 /// Preparation: seeded insertion and sedimentation with the preparation
-/// medium. Returns an engine in the *campaign* scene holding the step-0 state,
-/// and fills `result` with step 0's record. With `checkpoints`, saves points
-/// as it goes and may start from one; the result is bit-for-bit that of an
-/// uninterrupted preparation. `result.record.simulated_time` and
-/// `relaxation_steps` count the whole preparation, `wall_time` all its runs.
+/// medium, then (campaign.medium_relaxation > 0) a relaxation in the
+/// campaign's medium ended like a removal's. Returns an engine in the
+/// *campaign* scene holding the step-0 state, and fills `result` with step 0's
+/// record: its certificate is the last relaxation's, `hit_step_limit` set when
+/// either ran to its limit. With `checkpoints`, saves points of the
+/// sedimentation as it goes and may start from one; the result is bit-for-bit
+/// that of an uninterrupted preparation (an interruption during the medium
+/// relaxation resumes from the last point). `result.record.simulated_time`
+/// and `relaxation_steps` count both relaxations, `wall_time` all the runs.
 std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const std::atomic<bool>* stop,
                                       const ProgressFn& progress, const PreparationCheckpoints* checkpoints = nullptr);
 

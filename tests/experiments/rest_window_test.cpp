@@ -9,7 +9,10 @@
 ///   free grains counted apart);
 /// - removals of a small campaign end with the window passed, stay put when
 ///   stepped one more window, and are the same bits at 1 and 3 threads and
-///   from a checkpoint restored in a fresh engine.
+///   from a checkpoint restored in a fresh engine;
+/// - a packing sedimented in a fluid is at rest in the campaign's air at
+///   step 0 when the medium relaxation ends the preparation, and moves
+///   beyond the window's tolerances when it does not.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -187,6 +190,19 @@ experiments::Config small_campaign(int threads) {
   return c;
 }
 
+/// How a step-0 state moves over one rest window stepped in the campaign's scene.
+experiments::WindowMeasures one_more_window(const experiments::Setup& s, const core::Checkpoint& cp) {
+  core::Engine more(s.campaign, cp);
+  const core::GrainState start = more.grains();
+  more.step(std::llround(s.config.rest_window.time / more.dt()));
+  std::vector<std::int32_t> z(start.size(), 0);
+  for (const auto& ct : more.contacts()) {
+    ++z[ct.i];
+    if (ct.j >= 0) ++z[static_cast<std::size_t>(ct.j)];
+  }
+  return experiments::measure_window(start, more.grains(), z, experiments::rest_window(s, more.dt()), 0, 0, -1, 0);
+}
+
 bool same_positions(const core::GrainState& x, const core::GrainState& y) {
   return x.size() == y.size() &&
          std::memcmp(x.position.data(), y.position.data(), x.size() * sizeof(core::Vec3)) == 0 &&
@@ -234,6 +250,44 @@ TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRes
   core::Engine e3(sc3, start);
   for (std::int64_t k = 1; k <= c.campaign.removals; ++k) experiments::removal_step(e3, s3, k, nullptr, {});
   EXPECT_TRUE(same_positions(one_thread, e3.grains()));
+}
+
+TEST(MediumSwitch, StepZeroIsAtRestInTheCampaignsMediumOnlyWhenTheMediumRelaxationEndsThePreparation) {
+  // Sedimented at μ = 1000 in a light fluid, removed in air: the buoyancy
+  // goes (the grains weigh 1/(1 − ρ_f/ρ) = 1.59 times more), every contact
+  // compresses and the column rings, by far more than the window's 2.5e-5 R
+  // mean. Same seed, so both preparations are the same bits up to the switch.
+  experiments::Config c = small_campaign(1);
+  c.grains.count = 150;
+  c.preparation.medium.friction = 1000.0;
+  c.preparation.medium.viscosity = 0.02;
+  c.preparation.medium.fluid_density = 1000.0;
+  c.campaign.removals = 0;
+  c.campaign.medium_relaxation = 0;
+  const experiments::Setup without = experiments::resolve(c);
+  c.campaign.medium_relaxation = 1.0;
+  const experiments::Setup with = experiments::resolve(c);
+  experiments::StepResult r0, r1;
+  const auto e0 = experiments::prepare(without, r0, nullptr, {});
+  const auto e1 = experiments::prepare(with, r1, nullptr, {});
+  ASSERT_FALSE(r0.record.certificate.hit_step_limit);
+  ASSERT_FALSE(r1.record.certificate.hit_step_limit);
+
+  EXPECT_EQ(r0.medium_switch.steps, -1);
+  EXPECT_EQ(r0.record.certificate.window_steps, -1);  // the sedimentation has no rest window
+  ASSERT_GT(r1.medium_switch.steps, 0);
+  EXPECT_EQ(r1.record.relaxation_steps, r0.record.relaxation_steps + r1.medium_switch.steps);
+  EXPECT_NEAR(r1.record.simulated_time, r0.record.simulated_time + r1.medium_switch.time, 1e-12);
+  EXPECT_TRUE(r1.record.certificate.passed);
+  EXPECT_GE(r1.record.certificate.window_steps, std::llround(c.rest_window.time / e1->dt()));
+  EXPECT_EQ(r1.medium_switch.phi_before, r0.record.phi_after);  // φ of the same state, measured alike
+
+  const auto moved_without = one_more_window(without, e0->checkpoint());
+  const auto moved_with = one_more_window(with, e1->checkpoint());
+  EXPECT_FALSE(moved_without.passed) << "mean " << moved_without.mean_displacement << " R";
+  EXPECT_GT(moved_without.mean_displacement, 10 * c.rest_window.mean_displacement);
+  EXPECT_TRUE(moved_with.passed) << "mean " << moved_with.mean_displacement << " R, max "
+                                 << moved_with.max_displacement << " R";
 }
 
 }  // namespace
