@@ -111,6 +111,8 @@ PreparationJournal PreparationJournal::resume(const stdfs::path& dir) {
   p.state = std::move(d.state);
   p.wall_time = d.record.wall_time;
   p.narrow_phase = std::move(d.observables.narrow_phase);
+  p.sedimented = d.record.certificate.passed || d.record.certificate.hit_step_limit;
+  if (p.sedimented) p.certificate = d.record.certificate;
   j.restart_ = std::move(p);
   return j;
 }
@@ -125,6 +127,7 @@ void PreparationJournal::save(const PreparationPoint& p) {
   rec.relaxation_steps = p.state.step;
   rec.simulated_time = p.state.time;
   rec.wall_time = p.wall_time;
+  if (p.sedimented) rec.certificate = p.certificate;
   GrainObservables obs;
   obs.narrow_phase = p.narrow_phase;
   const Provenance prov = Provenance::current(0);

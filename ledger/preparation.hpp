@@ -27,6 +27,13 @@ struct PreparationPoint {
   core::Checkpoint state;     ///< exact-restart state (its `step` is the steps taken so far)
   double wall_time = 0;       ///< wall seconds spent on the preparation so far, over all runs [s]
   NarrowPhaseSummary narrow_phase; ///< narrow-phase counts so far (non-spherical grains only)
+  /// The sedimentation has ended (the point is its last state, saved when the
+  /// relaxation in the campaign's medium that follows it was interrupted): a
+  /// resume goes straight to that relaxation. Stored as the point's record
+  /// certificate, passed or at its step limit; a point taken during the
+  /// sedimentation has neither.
+  bool sedimented = false;
+  Certificate certificate;  ///< the sedimentation's last certificate (when `sedimented`)
 };
 
 /// This build in one line (`Provenance::code_revision()`; `build_fingerprint()`),

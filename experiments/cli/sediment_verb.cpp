@@ -28,8 +28,12 @@ int run_sediment(const SedimentationSpec& spec, const core::Scene& base, bool qu
   spdlog::info("dt = {:.3g} s (t_c = {:.3g} s, stability limit {:.3g} s)", engine.dt(), lim.contact_time,
                lim.stability_limit);
   Reporter rep(quiet);
-  const auto res = settle(engine, spec, [&](const core::Engine& e) { rep(preparation_progress(e, e.stability())); });
+  const auto res = settle(
+      engine, spec, [&](const core::Engine& e) { rep(preparation_progress(e, e.stability())); }, &stop_flag());
   rep.finish();
+  if (res.interrupted)
+    throw Failure{kRunFailed, "interrupted after " + std::to_string(res.steps) + " steps (" +
+                                  std::to_string(res.simulated_time) + " s simulated): nothing is kept"};
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& s = engine.grains();
   const double d = 2 * spec.radius;

@@ -160,22 +160,35 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
   auto last_save = t0;
   auto save = [&] {
     take_narrow();
-    checkpoints->save({prep.checkpoint(), earlier_wall + seconds_since(t0), narrow});
+    checkpoints->save({prep.checkpoint(), earlier_wall + seconds_since(t0), narrow, false, {}});
     last_save = std::chrono::steady_clock::now();
   };
+  const bool sedimented = restart && restart->sedimented;
+  if (sedimented && !(c.campaign.medium_relaxation > 0))
+    throw std::runtime_error("the preparation checkpoint holds an ended sedimentation, but the config has no "
+                             "medium relaxation to resume (campaign.medium_relaxation = 0)");
   RelaxSchedule sched;
   sched.max_time = c.preparation.max_time;
   sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.dt()));
   sched.max_interval = c.preparation.check_interval;
   sched.start_steps = restart ? restart->state.step : 0;
   const std::int64_t max_steps = max_relax_steps(sched, prep.dt());
-  const RelaxOutcome out = relax(prep, thresholds(c), sched, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
-    if (progress) progress(preparation_progress(e, cert));
-    // Only at a check that failed before the limit: the restart then steps
-    // on, exactly as the uninterrupted run does (a passing or final check
-    // ends the preparation; its result is the ledger's step 0, not a checkpoint).
-    if (saving && !cert.check(thresholds(c)) && e.step_count() < max_steps && seconds_since(last_save) >= checkpoints->every) save();
-  });
+  RelaxOutcome out;
+  if (sedimented) {
+    // Saved when the sedimentation had ended: its outcome as recorded then.
+    out.steps = restart->state.step;
+    out.time = static_cast<double>(out.steps) * prep.dt();
+    out.passed = restart->certificate.passed;
+    out.hit_limit = restart->certificate.hit_step_limit;
+  } else {
+    out = relax(prep, thresholds(c), sched, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
+      if (progress) progress(preparation_progress(e, cert));
+      // Only at a check that failed before the limit: the restart then steps
+      // on, exactly as the uninterrupted run does (a passing or final check
+      // ends the sedimentation; a restart cannot begin there).
+      if (saving && !cert.check(thresholds(c)) && e.step_count() < max_steps && seconds_since(last_save) >= checkpoints->every) save();
+    });
+  }
   result.interrupted = out.interrupted;
   // Stopped between checks, so the state is on the schedule: a restart from it continues exactly.
   if (out.interrupted && saving && checkpoints->on_interrupt) save();
@@ -189,6 +202,7 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
     const core::NarrowPhaseCounters counted_campaign =
         engine->shaped() ? engine->narrow_phase_counters() : core::NarrowPhaseCounters{};
     if (engine->shaped()) engine->take_narrow_phase_failures();
+    const ledger::NarrowPhaseSummary narrow_before_switch = narrow;
     RelaxSchedule sw;
     sw.max_time = c.campaign.medium_relaxation;
     sw.first_check = c.campaign.first_check_steps;
@@ -205,8 +219,13 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
     result.medium_switch.steps = last.steps;
     result.medium_switch.time = last.time;
     result.medium_switch.hit_limit = last.hit_limit;
-    // No point is saved: a resume redoes the switch from the last one, bit for bit.
     result.interrupted = last.interrupted;
+    // The sedimentation's last state, marked ended: a resume redoes only this
+    // relaxation, which starts from that state exactly as here.
+    if (last.interrupted && saving && checkpoints->on_interrupt) {
+      checkpoints->save({prep.checkpoint(), earlier_wall + seconds_since(t0), narrow_before_switch, true,
+                         ledger::Certificate::from(out.certificate, out.hit_limit)});
+    }
   }
   analysis::StepMeasures m = result.medium_switch.steps >= 0 ? measure(*engine, s) : measure(prep, s);
   auto& r = result.record;

@@ -138,20 +138,22 @@ core::Scene cylinder_scene(const SedimentationSpec& spec, const core::Scene& bas
 }
 
 SedimentationResult settle(core::Engine& engine, const SedimentationSpec& spec,
-                           const std::function<void(const core::Engine&)>& progress) {
+                           const std::function<void(const core::Engine&)>& progress,
+                           const std::atomic<bool>* stop) {
   // A relaxation whose check period starts at, and stays at, check_interval_time.
   RelaxSchedule sched;
   sched.max_time = spec.max_time;
   sched.first_check =
       std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(spec.check_interval_time / engine.dt())));
   sched.max_interval = spec.check_interval_time;
-  const RelaxOutcome out = relax(engine, spec.thresholds, sched, nullptr,
+  const RelaxOutcome out = relax(engine, spec.thresholds, sched, stop,
                                  [&](const core::Engine& e, const core::StabilityCertificate&) {
                                    if (progress) progress(e);
                                  });
   SedimentationResult r;
   r.certificate = out.certificate;
   r.settled = out.passed;
+  r.interrupted = out.interrupted;
   r.steps = out.steps;
   r.simulated_time = out.time;
   return r;

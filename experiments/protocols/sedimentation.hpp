@@ -2,6 +2,7 @@
 /// \file sedimentation.hpp
 /// Preparation protocol: seeded insertion of spheres above a container floor,
 /// then settling under gravity until the stability certificate passes.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -40,6 +41,7 @@ struct SedimentationResult {
   std::int64_t steps = 0;                 ///< integration steps taken
   double simulated_time = 0;              ///< [s]
   bool settled = false;                   ///< certificate passed before max_time
+  bool interrupted = false;               ///< stopped because `stop` was raised
 };
 
 /// Seeded insertion positions: a jittered simple cubic (or staggered) lattice
@@ -52,8 +54,10 @@ std::vector<core::GrainSpec> insertion_lattice(const SedimentationSpec& spec);
 core::Scene cylinder_scene(const SedimentationSpec& spec, const core::Scene& base);
 
 /// Settle until the certificate passes or max_time; `progress` (may be empty)
-/// is called at every check with the engine.
+/// is called at every check with the engine; `stop` (may be null) abandons
+/// the settling within kStopPollSteps steps.
 SedimentationResult settle(core::Engine& engine, const SedimentationSpec& spec,
-                           const std::function<void(const core::Engine&)>& progress = {});
+                           const std::function<void(const core::Engine&)>& progress = {},
+                           const std::atomic<bool>* stop = nullptr);
 
 }  // namespace jamlab::experiments

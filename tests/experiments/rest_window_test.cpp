@@ -15,6 +15,7 @@
 ///   beyond the window's tolerances when it does not.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "experiments/protocols/campaign.hpp"
 #include "experiments/config.hpp"
 #include "experiments/protocols/relaxation.hpp"
+#include "ledger/state_hash.hpp"
 
 namespace {
 
@@ -288,6 +290,48 @@ TEST(MediumSwitch, StepZeroIsAtRestInTheCampaignsMediumOnlyWhenTheMediumRelaxati
   EXPECT_GT(moved_without.mean_displacement, 10 * c.rest_window.mean_displacement);
   EXPECT_TRUE(moved_with.passed) << "mean " << moved_with.mean_displacement << " R, max "
                                  << moved_with.max_displacement << " R";
+}
+
+TEST(MediumSwitch, InterruptedDuringTheMediumRelaxationResumesToTheSameStepZero) {
+  experiments::Config c = small_campaign(1);
+  c.grains.count = 150;
+  c.preparation.medium.friction = 1000.0;
+  c.preparation.medium.viscosity = 0.02;
+  c.preparation.medium.fluid_density = 1000.0;
+  c.campaign.removals = 0;
+  const experiments::Setup s = experiments::resolve(c);
+  experiments::StepResult whole;
+  const auto e_whole = experiments::prepare(s, whole, nullptr, {});
+  ASSERT_GT(whole.medium_switch.steps, 0);
+
+  // Stop at the medium relaxation's first check; the point saved on the
+  // interruption is the sedimentation's end, marked ended.
+  std::atomic<bool> stop{false};
+  std::vector<ledger::PreparationPoint> saved;
+  experiments::PreparationCheckpoints ck;
+  ck.every = 1e9;  // no periodic save, only the one on the interruption
+  ck.save = [&](const ledger::PreparationPoint& p) { saved.push_back(p); };
+  experiments::StepResult cut;
+  (void)experiments::prepare(s, cut, &stop, [&](const experiments::Progress& p) {
+    if (p.phase == "medium switch") stop = true;
+  }, &ck);
+  ASSERT_TRUE(cut.interrupted);
+  ASSERT_EQ(saved.size(), 1u);
+  EXPECT_TRUE(saved[0].sedimented);
+  EXPECT_EQ(saved[0].state.step, whole.record.relaxation_steps - whole.medium_switch.steps);
+
+  experiments::PreparationCheckpoints again;
+  again.restart = &saved[0];
+  experiments::StepResult resumed;
+  const auto e_resumed = experiments::prepare(s, resumed, nullptr, {}, &again);
+  ASSERT_FALSE(resumed.interrupted);
+  EXPECT_EQ(ledger::state_hash(e_resumed->checkpoint()).hex(), ledger::state_hash(e_whole->checkpoint()).hex());
+  EXPECT_EQ(resumed.record.relaxation_steps, whole.record.relaxation_steps);
+  EXPECT_EQ(resumed.record.simulated_time, whole.record.simulated_time);
+  EXPECT_EQ(resumed.record.phi_after, whole.record.phi_after);
+  EXPECT_EQ(resumed.record.certificate.passed, whole.record.certificate.passed);
+  EXPECT_EQ(resumed.record.certificate.hit_step_limit, whole.record.certificate.hit_step_limit);
+  EXPECT_EQ(resumed.record.certificate.window_steps, whole.record.certificate.window_steps);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "ledger/ledger.hpp"
 #include "ledger/file_seal.hpp"
+#include "ledger/preparation.hpp"
 #include "ledger/step_hash.hpp"
 #include "ledger_test_support.hpp"
 
@@ -224,6 +225,41 @@ TEST(RoundTrip, StepFileWithoutALaterFieldReadsAsNotComputed) {
   expect.certificate.free_force_ratio = kNotComputed;
   EXPECT_EQ(first_record_difference(old, expect, true), "");
   EXPECT_EQ(Ledger::open(tmp / "o.ledger").read_record(0).certificate.free_force_ratio, 0.25);
+}
+
+TEST(PreparationJournal, APointKeepsWhetherItsSedimentationHadEnded) {
+  TempDir tmp("prep-point");
+  const auto dir = tmp / "p.ledger";
+  {
+    PreparationJournal j = PreparationJournal::begin(dir, sample_config());
+    const PreparationPoint mid{synthetic_checkpoint(12, 3), 5.0, {}, false, {}};
+    ASSERT_GT(mid.state.step, 0);
+    j.save(mid);
+  }
+  {
+    const PreparationJournal j = PreparationJournal::resume(dir);
+    ASSERT_TRUE(j.restart().has_value());
+    EXPECT_FALSE(j.restart()->sedimented);  // a point taken during the sedimentation
+    EXPECT_EQ(j.restart()->state.step, synthetic_checkpoint(12, 3).step);
+  }
+  for (const bool passed : {true, false}) {
+    {
+      PreparationJournal j = PreparationJournal::resume(dir);
+      Certificate cert;
+      cert.kinetic_ratio = 1.25e-9;
+      cert.passed = passed;
+      cert.hit_step_limit = !passed;
+      j.save({synthetic_checkpoint(12, 4), 7.5, {}, true, cert});
+    }
+    const PreparationJournal j = PreparationJournal::resume(dir);
+    ASSERT_TRUE(j.restart().has_value());
+    EXPECT_TRUE(j.restart()->sedimented) << passed;
+    EXPECT_EQ(j.restart()->certificate.passed, passed);
+    EXPECT_EQ(j.restart()->certificate.hit_step_limit, !passed);
+    EXPECT_EQ(j.restart()->certificate.kinetic_ratio, 1.25e-9);
+    EXPECT_EQ(j.restart()->state.step, synthetic_checkpoint(12, 4).step);
+    EXPECT_EQ(j.restart()->wall_time, 7.5);
+  }
 }
 
 }  // namespace
