@@ -42,12 +42,25 @@ double aspect_ratio_of(const std::string& config_json) {
   return a == b ? c / a : NAN;
 }
 
+std::string fig2_line(const Task& t) {
+  std::string line = t.protocol;
+  for (auto it = t.values.begin(); it != t.values.end(); ++it) {
+    if (it.key() == "grains.aspect_ratio") continue;
+    std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+    std::replace(v.begin(), v.end(), ',', ';');  // the label is a CSV cell
+    std::replace(v.begin(), v.end(), '\'', '"');  // and a quoted gnuplot title
+    line += " " + it.key() + "=" + v;
+  }
+  return line;
+}
+
 std::vector<TaskResult> collect(const fs::path& dir) {
   std::vector<TaskResult> out;
   for (const auto& t : read_plan(dir)) {
     TaskResult r;
     r.id = t.id;
     r.protocol = t.protocol;
+    r.line = fig2_line(t);
     r.seed = t.seed;
     r.alpha = aspect_ratio_of(t.config);
     r.state = view_task(dir, t.id).state;
@@ -74,8 +87,9 @@ std::vector<Fig2Point> fig2_points(const std::vector<TaskResult>& tasks) {
   std::vector<std::string> order;
   std::map<std::pair<std::string, double>, std::vector<double>> groups;
   for (const auto& t : tasks) {
-    if (std::find(order.begin(), order.end(), t.protocol) == order.end()) order.push_back(t.protocol);
-    if (std::isfinite(t.phi) && std::isfinite(t.alpha)) groups[{t.protocol, t.alpha}].push_back(t.phi);
+    const std::string& line = t.line.empty() ? t.protocol : t.line;
+    if (std::find(order.begin(), order.end(), line) == order.end()) order.push_back(line);
+    if (std::isfinite(t.phi) && std::isfinite(t.alpha)) groups[{line, t.alpha}].push_back(t.phi);
   }
   std::vector<Fig2Point> pts;
   for (const auto& p : order)
@@ -175,7 +189,7 @@ std::vector<std::string> write_sweep_report(const fs::path& dir, const fs::path&
   std::ostringstream md;
   md << "# jamlab report: sweep " << fs::absolute(dir).lexically_normal().string() << "\n\n";
   md << "Fig. 2: packing fraction of each task's prepared packing (step 0, bulk region) against the grains' "
-        "aspect ratio c/a, one line per protocol; points are the mean over seeds, error bars their sample "
+        "aspect ratio c/a, one line per protocol (and per value of any other grid key); points are the mean over seeds, error bars their sample "
         "standard deviation.\n\n";
   if (drawn) md << "![Fig. 2](fig2_phi_vs_aspect.png)\n\n";
   md << "| protocol | c/a | seeds | φ mean | φ sd |\n|---|---|---|---|---|\n";

@@ -19,6 +19,7 @@ namespace jamlab::experiments::sweep {
 struct TaskResult {
   std::string id;          ///< task id
   std::string protocol;    ///< protocol
+  std::string line;        ///< its line of Fig. 2 (fig2_line; empty: the protocol's)
   std::uint64_t seed = 0;  ///< seed
   double alpha = NAN;      ///< c/a of its grains (1 for spheres; NaN: not a spheroid)
   std::string state;       ///< view_task's state
@@ -26,9 +27,10 @@ struct TaskResult {
   bool certified = false;  ///< step 0's certificate passed within its time limit
 };
 
-/// One point of Fig. 2: a protocol at one aspect ratio, over its seeds.
+/// One point of Fig. 2: a line (a protocol, and the values of any other grid
+/// key) at one aspect ratio, over its seeds.
 struct Fig2Point {
-  std::string protocol;       ///< protocol
+  std::string protocol;       ///< the line's label (fig2_line)
   double alpha = NAN;         ///< aspect ratio c/a
   std::vector<double> phis;   ///< φ of each seed's task that has one
   double mean = NAN;          ///< mean of phis
@@ -38,6 +40,10 @@ struct Fig2Point {
 /// The aspect ratio c/a of a resolved config's grains: 1 for spheres, c/a for
 /// a superellipsoid with a = b, NaN otherwise.
 double aspect_ratio_of(const std::string& config_json);
+/// The line of Fig. 2 a task belongs to: its protocol, then "key=value" for
+/// each grid key but the aspect ratio, so that a sweep over friction too
+/// draws one curve per friction instead of averaging over it.
+std::string fig2_line(const Task& t);
 /// Every task of the sweep in `dir`, with its φ where its ledger has step 0.
 std::vector<TaskResult> collect(const fs::path& dir);
 /// The points of Fig. 2 (protocols in plan order, α ascending); tasks

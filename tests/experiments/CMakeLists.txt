@@ -24,7 +24,7 @@ add_executable(experiments_cli_tests
   examples_test.cpp
   sweep_test.cpp
 )
-target_link_libraries(experiments_cli_tests PRIVATE GTest::gtest GTest::gtest_main jamlab_cli_harness
+target_link_libraries(experiments_cli_tests PRIVATE GTest::gtest GTest::gtest_main jamlab_cli_harness jamlab_sweep
                       ${HDF5_C_LIBRARIES})
 target_include_directories(experiments_cli_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})
 # examples_test.cpp globs this folder at test time.

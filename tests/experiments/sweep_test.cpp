@@ -15,6 +15,7 @@
 
 #include "cli_harness.hpp"
 #include "experiments/config.hpp"
+#include "experiments/sweep/fig2.hpp"
 
 namespace jamlab::experiments::test {
 namespace {
@@ -304,6 +305,35 @@ TEST(Sweep, ReportDrawsPhiAgainstAspectRatioPerProtocolWithSeedScatter) {
   const std::string md = read_text(tmp / "r" / "report.md");
   EXPECT_NE(md.find("b_aspect_ratio=0.8_s1: no prepared packing yet (failed)"), std::string::npos) << md;
   EXPECT_NE(read_text(tmp / "r" / "tasks.csv").find("b_aspect_ratio=1.25_s2,b,2,1.25,failed,nan,"), std::string::npos);
+}
+
+TEST(Sweep, Fig2DrawsOneLinePerValueOfAnotherGridKeyInsteadOfAveragingOverIt) {
+  TempDir tmp("sweep-fig2-lines");
+  const json spec{{"base", tiny_config(30, 0, 1)},
+                  {"grid", {{"grains.aspect_ratio", {0.8, 1.25}}, {"preparation.friction", {0.1, 0.5}}}},
+                  {"protocols", {{"a", json::object()}}},
+                  {"seeds", {1, 2}}};
+  const auto tasks = sweep::expand(spec.dump(), tmp.path());
+  ASSERT_EQ(tasks.size(), 8u);
+  // φ by hand: 0.60 at μ = 0.1, 0.55 at μ = 0.5, plus 0.001 × seed.
+  std::vector<sweep::TaskResult> results;
+  for (const auto& t : tasks) {
+    sweep::TaskResult r;
+    r.protocol = t.protocol;
+    r.line = sweep::fig2_line(t);
+    r.seed = t.seed;
+    r.alpha = sweep::aspect_ratio_of(t.config);
+    r.phi = (t.values["preparation.friction"].get<double>() == 0.1 ? 0.60 : 0.55) + 0.001 * static_cast<double>(t.seed);
+    results.push_back(r);
+  }
+  const auto pts = sweep::fig2_points(results);
+  ASSERT_EQ(pts.size(), 4u);  // two lines of two aspect ratios each, not one line averaged over μ
+  for (const auto& p : pts) {
+    const bool low = p.protocol == "a preparation.friction=0.1";
+    EXPECT_TRUE(low || p.protocol == "a preparation.friction=0.5") << p.protocol;
+    EXPECT_NEAR(p.mean, (low ? 0.60 : 0.55) + 0.0015, 1e-12) << p.protocol << " at " << p.alpha;
+    EXPECT_EQ(p.phis.size(), 2u);
+  }
 }
 
 }  // namespace
