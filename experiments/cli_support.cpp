@@ -110,7 +110,7 @@ void Reporter::operator()(const Progress& p) {
       p.phase == "removal"
           ? fmt::format("removal {}/{}: phi {:.4f}, relaxing t = {:.4f} s, KE/(mgR) {:.2e}, unbalanced {:.2e}{}", p.step,
                         p.total, p.phi, p.time, p.kinetic_ratio, p.unbalanced_force, eta)
-          : fmt::format("preparation: t = {:.3f} s, KE/(mgR) {:.2e}, unbalanced {:.2e}", p.time, p.kinetic_ratio,
+          : fmt::format("{}: t = {:.3f} s, KE/(mgR) {:.2e}, unbalanced {:.2e}", p.phase, p.time, p.kinetic_ratio,
                         p.unbalanced_force);
   if (tty_) {
     std::fprintf(stderr, "\r%-110s", line.c_str());
