@@ -356,6 +356,7 @@ class ForceKernel {
   bool any_shaped_ = false;
   std::vector<std::uint8_t> shaped_;           ///< 1 for a non-spherical grain
   std::vector<SpheroidResistance> drag_;       ///< Stokes resistance per shaped grain (η > 0)
+  std::vector<OrientedShape> oriented_;        ///< each shaped grain's oriented shape this step (shaped_pairs)
   std::vector<NarrowPhaseCounters> thread_counters_;
   NarrowPhaseCounters counters_;
   std::vector<NarrowPhaseFailure> failures_;

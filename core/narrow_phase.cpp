@@ -62,14 +62,8 @@ struct EllipsoidBody {
   double r_inner;
   double m = 2.0;
 
-  EllipsoidBody(const Superellipsoid& s, const Vec3& centre, const Mat3& rot, double bound)
-      : c(centre), R(rot), r_bound(bound), r_inner(min_semi_axis(s)) {
-    const double d[3] = {s.a * s.a, s.b * s.b, s.c * s.c};
-    auto e = [&](int i, int j) {
-      return R.m[i][0] * d[0] * R.m[j][0] + R.m[i][1] * d[1] * R.m[j][1] + R.m[i][2] * d[2] * R.m[j][2];
-    };
-    M = Sym3{e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2)};
-  }
+  EllipsoidBody(const OrientedShape& o, const Vec3& centre)
+      : c(centre), R(o.R), M(o.M), r_bound(o.r_bound), r_inner(o.r_inner) {}
   Support sup(const Vec3& n) const {
     const Vec3 Mn = M * n;
     const double h = std::sqrt(dot(n, Mn));
@@ -432,38 +426,61 @@ ContactGeometry solve(const BA& A, const BB& B, ContactWarmStart& warm, NarrowPh
 
 namespace {
 
-/// For m > 2 the early bounding-sphere test uses |(a, b, c)|, an upper bound of
-/// the exact radius ||(a, b, c)||_p (p >= 2) that takes no powers: a pair it
-/// lets through is still answered exactly (Separated by the solver), and the
-/// engine has already culled with the exact radius before it calls.
-inline SuperBody super_body(const PlacedSuperellipsoid& P) {
-  const Superellipsoid& s = P.shape;
-  return SuperBody{s, P.centre, to_matrix(P.orientation), std::sqrt(s.a * s.a + s.b * s.b + s.c * s.c),
-                   min_semi_axis(s), s.m};
-}
-
-inline EllipsoidBody ellipsoid_body(const PlacedSuperellipsoid& P) {
-  return EllipsoidBody(P.shape, P.centre, to_matrix(P.orientation), bounding_radius(P.shape));
+inline SuperBody super_body(const OrientedShape& o, const Vec3& centre) {
+  return SuperBody{o.shape, centre, o.R, o.r_bound, o.r_inner, o.shape.m};
 }
 
 }  // namespace
 
-ContactGeometry collide(const PlacedSuperellipsoid& A, const PlacedSuperellipsoid& B, ContactWarmStart& warm,
-                        NarrowPhaseCounters& counters) {
+OrientedShape orient(const Superellipsoid& s, const Quat& q) {
+  OrientedShape o;
+  o.shape = s;
+  o.R = to_matrix(q);
+  o.r_inner = min_semi_axis(s);
+  if (s.m == 2.0) {
+    o.r_bound = bounding_radius(s);
+    const double d[3] = {s.a * s.a, s.b * s.b, s.c * s.c};
+    const Mat3& R = o.R;
+    auto e = [&](int i, int j) {
+      return R.m[i][0] * d[0] * R.m[j][0] + R.m[i][1] * d[1] * R.m[j][1] + R.m[i][2] * d[2] * R.m[j][2];
+    };
+    o.M = Sym3{e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2)};
+  } else {
+    // |(a, b, c)|, an upper bound of the exact radius ||(a, b, c)||_p (p >= 2)
+    // that takes no powers: a pair it lets through is still answered exactly
+    // (Separated by the solver), and the engine has already culled with the
+    // exact radius before it calls.
+    o.r_bound = std::sqrt(s.a * s.a + s.b * s.b + s.c * s.c);
+  }
+  return o;
+}
+
+ContactGeometry collide(const OrientedShape& A, const Vec3& ca, const OrientedShape& B, const Vec3& cb,
+                        ContactWarmStart& warm, NarrowPhaseCounters& counters) {
   // Ellipsoids take the quadratic-form support (the body type is a template
   // parameter, so each combination is its own solver).
   const bool ea = A.shape.m == 2.0, eb = B.shape.m == 2.0;
-  if (ea && eb) return solve(ellipsoid_body(A), ellipsoid_body(B), warm, counters);
-  if (ea) return solve(ellipsoid_body(A), super_body(B), warm, counters);
-  if (eb) return solve(super_body(A), ellipsoid_body(B), warm, counters);
-  return solve(super_body(A), super_body(B), warm, counters);
+  if (ea && eb) return solve(EllipsoidBody(A, ca), EllipsoidBody(B, cb), warm, counters);
+  if (ea) return solve(EllipsoidBody(A, ca), super_body(B, cb), warm, counters);
+  if (eb) return solve(super_body(A, ca), EllipsoidBody(B, cb), warm, counters);
+  return solve(super_body(A, ca), super_body(B, cb), warm, counters);
+}
+
+ContactGeometry collide_sphere(const OrientedShape& A, const Vec3& ca, const Vec3& centre, double radius,
+                               ContactWarmStart& warm, NarrowPhaseCounters& counters) {
+  const SphereBody b{centre, radius, radius, radius};
+  if (A.shape.m == 2.0) return solve(EllipsoidBody(A, ca), b, warm, counters);
+  return solve(super_body(A, ca), b, warm, counters);
+}
+
+ContactGeometry collide(const PlacedSuperellipsoid& A, const PlacedSuperellipsoid& B, ContactWarmStart& warm,
+                        NarrowPhaseCounters& counters) {
+  return collide(orient(A.shape, A.orientation), A.centre, orient(B.shape, B.orientation), B.centre, warm, counters);
 }
 
 ContactGeometry collide_sphere(const PlacedSuperellipsoid& A, const Vec3& centre, double radius,
                                ContactWarmStart& warm, NarrowPhaseCounters& counters) {
-  const SphereBody b{centre, radius, radius, radius};
-  if (A.shape.m == 2.0) return solve(ellipsoid_body(A), b, warm, counters);
-  return solve(super_body(A), b, warm, counters);
+  return collide_sphere(orient(A.shape, A.orientation), A.centre, centre, radius, warm, counters);
 }
 
 }  // namespace jamlab::core

@@ -85,6 +85,30 @@ ContactGeometry collide(const PlacedSuperellipsoid& A, const PlacedSuperellipsoi
 ContactGeometry collide_sphere(const PlacedSuperellipsoid& A, const Vec3& centre, double radius,
                                ContactWarmStart& warm, NarrowPhaseCounters& counters);
 
+/// What the solver needs of a grain's orientation, shared by all its contacts
+/// in one step: the rotation and, for m = 2, the quadratic form
+/// R diag(a², b², c²) Rᵀ, with the radii of its early tests. The engine
+/// computes it once per grain per step (`orient`); collide on it gives the
+/// same bits as on the PlacedSuperellipsoid.
+struct OrientedShape {
+  Superellipsoid shape;  ///< body-frame shape
+  Mat3 R;                ///< body to lab
+  Sym3 M;                ///< R diag(a², b², c²) Rᵀ (m = 2 only)
+  double r_bound = 0;    ///< bounding radius of the solver's early test (m > 2: the power-free |(a, b, c)|)
+  double r_inner = 0;    ///< smallest semi-axis: the inscribed sphere's radius
+};
+
+/// The oriented shape of `s` at orientation `q` (unit, body to lab).
+OrientedShape orient(const Superellipsoid& s, const Quat& q);
+
+/// collide for oriented shapes centred at `ca` and `cb` (image-shifted by the caller).
+ContactGeometry collide(const OrientedShape& A, const Vec3& ca, const OrientedShape& B, const Vec3& cb,
+                        ContactWarmStart& warm, NarrowPhaseCounters& counters);
+
+/// collide_sphere for an oriented shape centred at `ca`.
+ContactGeometry collide_sphere(const OrientedShape& A, const Vec3& ca, const Vec3& centre, double radius,
+                               ContactWarmStart& warm, NarrowPhaseCounters& counters);
+
 /// Superellipsoid A against the half-space behind the plane through `point` with unit
 /// normal `normal` (pointing to the grain's side); analytic through the support point.
 /// The contact normal points from the grain into the wall (= -normal).

@@ -69,19 +69,16 @@ ForceKernel::PairResult ForceKernel::evaluate_shaped_pair(const GrainState& s, c
     // cleared its warm start), so its answer never depends on whether the pair
     // was listed (and searched) while it was still open.
     pairs.gap[p] = 0.0;  // a gap bound only lives from one proof to the next step
-    auto placed = [&](std::uint32_t k, const Vec3& x) {
-      const Vec3& ax = s.semi_axes[k];
-      return PlacedSuperellipsoid{Superellipsoid{ax.x, ax.y, ax.z, s.exponent[k]}, x, s.orientation[k]};
-    };
+    // The grains' oriented shapes of this step (shaped_pairs fills them).
     ContactWarmStart& warm = pairs.warm[p];
     ContactWarmStart trial = warm;
     if (shaped_[a] && shaped_[b]) {
-      g = collide(placed(a, xa), placed(b, xb), trial, counters);
+      g = collide(oriented_[a], xa, oriented_[b], xb, trial, counters);
     } else if (shaped_[a]) {
-      g = collide_sphere(placed(a, xa), xb, s.radius[b], trial, counters);
+      g = collide_sphere(oriented_[a], xa, xb, s.radius[b], trial, counters);
     } else {
       // b is the shaped one: its normal points from b to a.
-      g = collide_sphere(placed(b, xb), xa, s.radius[a], trial, counters);
+      g = collide_sphere(oriented_[b], xb, xa, s.radius[a], trial, counters);
       g.normal = -g.normal;
       trial.normal = -trial.normal;
     }
@@ -202,12 +199,22 @@ double ForceKernel::shaped_pairs(GrainState& s, const VelocityPredictor& pred, d
   // Pairs with a shaped member go through the narrow phase; sphere pairs keep
   // the analytic kernel and write their torques per member like the shaped pairs do.
   const std::size_t np = pairs.size();
+  const std::size_t n = s.size();
   const int nt = par ? omp_get_max_threads() : 1;
   thread_counters_.assign(static_cast<std::size_t>(nt), NarrowPhaseCounters{});
+  oriented_.resize(n);  // allocates only when the grain count grows
   double worst = 0.0;
   std::int64_t touching = 0;
 #pragma omp parallel if (par)
   {
+    // Each grain's rotation (and m = 2 quadratic form) once per step, not
+    // once per contact: a grain has about five.
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!shaped_[k]) continue;
+      const Vec3& ax = s.semi_axes[k];
+      oriented_[k] = orient(Superellipsoid{ax.x, ax.y, ax.z, s.exponent[k]}, s.orientation[k]);
+    }
     const SpherePairView v = sphere_pair_view(s, pred.v_eval, pred.w_eval, pred.im, dt, update);
 #pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching)
     for (std::size_t p = 0; p < np; ++p) {
