@@ -254,17 +254,24 @@ TEST(RestWindow, RemovalsPassStayPutAndAreTheSameBitsAtAnyThreadCountAndAfterRes
   EXPECT_TRUE(same_positions(one_thread, e3.grains()));
 }
 
-TEST(MediumSwitch, StepZeroIsAtRestInTheCampaignsMediumOnlyWhenTheMediumRelaxationEndsThePreparation) {
-  // Sedimented at μ = 1000 in a light fluid, removed in air: the buoyancy
-  // goes (the grains weigh 1/(1 − ρ_f/ρ) = 1.59 times more), every contact
-  // compresses and the column rings, by far more than the window's 2.5e-5 R
-  // mean. Same seed, so both preparations are the same bits up to the switch.
+/// 150 spheres sedimented at μ = 1000 in a light fluid (η = 0.02 Pa s,
+/// ρ_f = 1000 kg/m³), removals in air; no removals run.
+experiments::Config fluid_prepared() {
   experiments::Config c = small_campaign(1);
   c.grains.count = 150;
   c.preparation.medium.friction = 1000.0;
   c.preparation.medium.viscosity = 0.02;
   c.preparation.medium.fluid_density = 1000.0;
   c.campaign.removals = 0;
+  return c;
+}
+
+TEST(MediumSwitch, StepZeroIsAtRestInTheCampaignsMediumOnlyWhenTheMediumRelaxationEndsThePreparation) {
+  // Sedimented at μ = 1000 in a light fluid, removed in air: the buoyancy
+  // goes (the grains weigh 1/(1 − ρ_f/ρ) = 1.59 times more), every contact
+  // compresses and the column rings, by far more than the window's 2.5e-5 R
+  // mean. Same seed, so both preparations are the same bits up to the switch.
+  experiments::Config c = fluid_prepared();
   c.campaign.medium_relaxation = 0;
   const experiments::Setup without = experiments::resolve(c);
   c.campaign.medium_relaxation = 1.0;
@@ -293,12 +300,7 @@ TEST(MediumSwitch, StepZeroIsAtRestInTheCampaignsMediumOnlyWhenTheMediumRelaxati
 }
 
 TEST(MediumSwitch, InterruptedDuringTheMediumRelaxationResumesToTheSameStepZero) {
-  experiments::Config c = small_campaign(1);
-  c.grains.count = 150;
-  c.preparation.medium.friction = 1000.0;
-  c.preparation.medium.viscosity = 0.02;
-  c.preparation.medium.fluid_density = 1000.0;
-  c.campaign.removals = 0;
+  experiments::Config c = fluid_prepared();
   const experiments::Setup s = experiments::resolve(c);
   experiments::StepResult whole;
   const auto e_whole = experiments::prepare(s, whole, nullptr, {});
