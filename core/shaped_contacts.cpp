@@ -69,9 +69,9 @@ ForceKernel::PairResult ForceKernel::evaluate_shaped_pair(const GrainState& s, c
     // cleared its warm start), so its answer never depends on whether the pair
     // was listed (and searched) while it was still open.
     pairs.gap[p] = 0.0;  // a gap bound only lives from one proof to the next step
-    // The grains' oriented shapes of this step (shaped_pairs fills them).
     ContactWarmStart& warm = pairs.warm[p];
     ContactWarmStart trial = warm;
+    // oriented_: the grains' shapes at this step's orientations (shaped_pairs fills them).
     if (shaped_[a] && shaped_[b]) {
       g = collide(oriented_[a], xa, oriented_[b], xb, trial, counters);
     } else if (shaped_[a]) {
