@@ -59,6 +59,9 @@ struct Checkpoint {
   std::int64_t step = 0;             ///< integration steps taken
   double time = 0.0;                 ///< simulated time [s]
   double dt = 0.0;                   ///< the time step in use [s]
+  /// The base step of an adaptive run whose dt has grown above it [s]; 0
+  /// when dt is the base step (every state of a fixed-step run).
+  double base_dt = 0.0;
   GrainId next_id = 0;               ///< next id to hand out (ids are never reused)
   /// True when the state has warm starts (some grain is non-spherical and touches).
   bool has_warm_starts() const { return !pair_warm.empty() || !wall_warm.empty(); }

@@ -1,5 +1,6 @@
 #include "core/contact_law.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -55,6 +56,36 @@ double critical_step(double omega, double zeta) {
   return lo / omega;
 }
 
+namespace {
+/// The normal and tangential modes' stability limit, each with ω and ζ
+/// scaled by sqrt(stiffening); 1% below the spectral boundary (right at it
+/// the step map is neutrally stable and Verlet's energy oscillation is large
+/// enough to trip the blow-up detector's energy check).
+double modes_limit(const ContactLaw& law, double mstar, double zeta, double stiffening) {
+  // Tangential mode of two spheres (or a sphere and a wall): the spring k_t
+  // acts on the effective mass 1/m_t = 1/m* + Σ R²/I, which for solid spheres
+  // is m* / 3.5, and its dashpot C_t = (C_t/C_n) C_n gives the damping ratio
+  // ζ_t = (C_t/C_n) ζ / sqrt((k_t/k_n) / 3.5) (1.75 ζ with the defaults).
+  constexpr double inertia_factor = 3.5;  // m* / m_t for solid spheres
+  const double s = std::sqrt(stiffening);
+  const double w0 = std::sqrt(law.kn / mstar);
+  double limit = critical_step(s * w0, s * zeta);
+  if (law.kt_over_kn > 0.0) {
+    const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
+    const double zeta_t = law.ct_over_cn * zeta / std::sqrt(law.kt_over_kn / inertia_factor);
+    limit = std::min(limit, critical_step(s * wt, s * zeta_t));
+  }
+  return 0.99 * limit;
+}
+
+/// ζ the limit is judged at: the contact corrections' calibration lowers
+/// C_n for e above ~0.03 (the plain limit is then conservative) and raises
+/// it below; its largest factor for τ <= kCorrectionMaxTau is at that τ.
+double limit_zeta(double zeta, bool contact_corrections) {
+  return contact_corrections ? zeta * std::max(1.0, damping_calibration(zeta, kCorrectionMaxTau)) : zeta;
+}
+}  // namespace
+
 ContactTimes contact_times(const ContactLaw& law, double mstar, double radius, bool contact_corrections) {
   (void)radius;
   ContactTimes t;
@@ -63,30 +94,15 @@ ContactTimes contact_times(const ContactLaw& law, double mstar, double radius, b
   const double w0 = std::sqrt(law.kn / mstar);
   const double h = t.normal_damping / (2.0 * mstar);
   t.contact_time = kPi / std::sqrt(w0 * w0 - h * h);
-  // Tangential mode of two spheres (or a sphere and a wall): the spring k_t
-  // acts on the effective mass 1/m_t = 1/m* + Σ R²/I, which for solid spheres
-  // is m* / 3.5, and its dashpot C_t = (C_t/C_n) C_n gives the damping ratio
-  // ζ_t = (C_t/C_n) ζ / sqrt((k_t/k_n) / 3.5) (1.75 ζ with the defaults).
   // Only a contact's own modes are counted; several contacts on one grain
   // stiffen it further, hence the default dt = t_c / 50, far below the limit.
-  constexpr double inertia_factor = 3.5;  // m* / m_t for solid spheres
-  // The limit falls as ζ grows. The contact corrections' calibration lowers
-  // C_n for e above ~0.03 (the plain limit is then conservative) and raises
-  // it below; its largest factor for τ <= kCorrectionMaxTau is at that τ.
-  const double zeta = contact_corrections
-                          ? t.damping_ratio * std::max(1.0, damping_calibration(t.damping_ratio, kCorrectionMaxTau))
-                          : t.damping_ratio;
-  double limit = critical_step(w0, zeta);
-  if (law.kt_over_kn > 0.0) {
-    const double wt = std::sqrt(law.kt_over_kn * law.kn * inertia_factor / mstar);
-    const double zeta_t = law.ct_over_cn * zeta / std::sqrt(law.kt_over_kn / inertia_factor);
-    limit = std::min(limit, critical_step(wt, zeta_t));
-  }
-  // 1% below the spectral boundary: right at it the step map is neutrally
-  // stable and Verlet's energy oscillation is large enough to trip the
-  // blow-up detector's energy check.
-  t.stability_limit = 0.99 * limit;
+  t.stability_limit = modes_limit(law, mstar, limit_zeta(t.damping_ratio, contact_corrections), 1.0);
   return t;
+}
+
+double stiffened_stability_limit(const ContactLaw& law, double mstar, double stiffening, bool contact_corrections) {
+  return modes_limit(law, mstar, limit_zeta(damping_ratio(law.restitution), contact_corrections),
+                     std::max(1.0, stiffening));
 }
 
 LawConstants make_law_constants(const ContactLaw& law) {

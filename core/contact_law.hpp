@@ -47,6 +47,15 @@ double critical_step(double omega, double zeta);
 ContactTimes contact_times(const ContactLaw& law, double reduced_mass, double radius,
                            bool contact_corrections = false);
 
+/// Largest stable step when each contact mode of `contact_times` is
+/// stiffened by `stiffening` >= 1 (stiffness and damping over mass both
+/// scaled by it: ω and ζ grow by its square root). With stiffening = z f,
+/// z the most contacts on one grain and f the largest (1 + m r_b² / I_min)
+/// of a grain, this bounds every mode of a packing (Gershgorin's theorem on
+/// M⁻¹K; docs/physics.md, "The adaptive time step").
+double stiffened_stability_limit(const ContactLaw& law, double reduced_mass, double stiffening,
+                                 bool contact_corrections = false);
+
 /// Law constants derived once from `ContactLaw` (so the loop does no logs or exps).
 struct LawConstants {
   double kn = 0;          ///< k_n [N/m]

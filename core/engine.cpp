@@ -43,6 +43,92 @@ void Engine::choose_dt() {
   }
 }
 
+double Engine::adaptive_limit() const {
+  const std::size_t n = state_.size();
+  if (n == 0) return limits().stability_limit;
+  double mmin = 1e300, f = 1.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    mmin = std::min(mmin, state_.mass[k]);
+    if (!state_.has_shapes() || state_.spherical(k)) continue;
+    // A contact point up to r_b from the centre, on a lever about the softest axis.
+    const Vec3& I = state_.principal_inertia[k];
+    const double r = state_.radius[k];
+    f = std::max(f, 1.0 + state_.mass[k] * r * r / std::min({I.x, I.y, I.z}));
+  }
+  auto& z = const_cast<std::vector<std::int32_t>&>(touching_);
+  z.assign(n, 0);
+  const auto& pl = kernel_->pairs;
+  for (std::size_t p = 0; p < pl.size(); ++p)
+    if (pl.flags[p] & kTouching) { ++z[pl.i[p]]; ++z[pl.j[p]]; }
+  const auto& wc = kernel_->walls;
+  for (std::size_t q = 0; q < wc.flags.size(); ++q)
+    if (wc.flags[q] & kTouching) ++z[q % n];
+  const std::int32_t zmax = std::max(1, *std::max_element(z.begin(), z.end()));
+  return stiffened_stability_limit(scene_.law, 0.5 * mmin, static_cast<double>(zmax) * f,
+                                   scene_.integration.contact_corrections);
+}
+
+double Engine::fastest_closing() const {
+  const std::size_t n = state_.size();
+  const Vec3* x = state_.position.data();
+  const Vec3* v = state_.velocity.data();
+  const Vec3* w = state_.angular_velocity.data();
+  const double* r = state_.radius.data();
+  const std::uint8_t* shaped = kernel_->shaped_flags();
+  // A rotating non-sphere's surface can close a gap too: bound it by r_b |ω|.
+  auto spin = [&](std::size_t k) { return shaped != nullptr && shaped[k] ? r[k] * norm(w[k]) : 0.0; };
+  const bool par = n >= scene_.parallel_min_grains;
+  const auto& pl = kernel_->pairs;
+  const std::size_t np = pl.size();
+  const std::uint32_t* pi = pl.i.data();
+  const std::uint32_t* pj = pl.j.data();
+  // Maxima are exact in any order: the same bits for any thread count.
+  double fastest = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : fastest) if (par)
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::size_t i = pi[p], j = pj[p];
+    const Vec3 d = kernel_->min_image(x[j] - x[i]);
+    const double dist = norm(d);
+    // Only pairs whose bounding spheres touch: every list holds those, so the
+    // verdict does not depend on when the list was built (a restored engine
+    // builds its own).
+    if (!(dist < r[i] + r[j])) continue;
+    const double closing = dist > 0.0 ? -dot(v[j] - v[i], d) / dist : norm(v[j] - v[i]);
+    fastest = std::max(fastest, closing + spin(i) + spin(j));
+  }
+  // Walls: the normal speed towards the wall of each grain whose bounding sphere touches it.
+  for (const Wall& wall : scene_.walls) {
+#pragma omp parallel for schedule(static) reduction(max : fastest) if (par)
+    for (std::size_t k = 0; k < n; ++k) {
+      double gap = 0, towards = 0;
+      if (wall.kind == Wall::Kind::Plane) {
+        gap = dot(x[k] - wall.point, wall.normal) - r[k];
+        towards = -dot(v[k], wall.normal);
+      } else {
+        const double dx = x[k].x - wall.point.x, dy = x[k].y - wall.point.y;
+        const double rho = std::sqrt(dx * dx + dy * dy);
+        gap = wall.radius - rho - r[k];
+        towards = rho > 0.0 ? (v[k].x * dx + v[k].y * dy) / rho : std::hypot(v[k].x, v[k].y);
+      }
+      if (gap < 0.0) fastest = std::max(fastest, towards + spin(k));
+    }
+  }
+  return fastest;
+}
+
+double Engine::next_dt(double dt) {
+  const AdaptiveStep& a = scene_.integration.adaptive;
+  if (!(fastest_closing() <= a.quiet_speed)) return dt_base_;
+  if (step_ % a.level_steps != 0) return dt;
+  return std::max(dt_base_, std::min(dt * a.growth, a.limit_fraction * adaptive_limit()));
+}
+
+void Engine::set_dt(double dt) {
+  if (dt == dt_) return;
+  dt_ = dt;
+  kernel_->set_dt(dt, state_);
+}
+
 bool Engine::shaped() const { return kernel_->shaped(); }
 
 NarrowPhaseCounters Engine::narrow_phase_counters() const { return kernel_->narrow_phase_counters(); }
@@ -112,7 +198,8 @@ struct StepView {
   const std::uint8_t* shaped = nullptr; ///< non-sphere flags, null in sphere scenes
   const Vec3* pin = nullptr;            ///< principal moments (with `shaped`)
   const Vec3* reference = nullptr;      ///< positions at the last list build
-  double h = 0, dt = 0;                 ///< dt/2, dt
+  double h = 0, dt = 0;                 ///< dt/2, dt of the step the drift opens
+  double hc = 0;                        ///< dt/2 of the step the kick closes
   Periodicity pb;                       ///< periodicity
   double lx = 0, ly = 0;                ///< periodic lengths (0 where not periodic)
 
@@ -150,9 +237,9 @@ struct StepView {
   }
   /// Closing half kick for grain k; false if anything is non-finite.
   [[gnu::always_inline]] bool kick(std::size_t k) const {
-    vel[k] += (h * im[k]) * frc[k];
-    if (shaped != nullptr && shaped[k]) omg[k] += angular_velocity_lab(ori[k], h * trq[k], pin[k]);
-    else omg[k] += (h * ii[k]) * trq[k];
+    vel[k] += (hc * im[k]) * frc[k];
+    if (shaped != nullptr && shaped[k]) omg[k] += angular_velocity_lab(ori[k], hc * trq[k], pin[k]);
+    else omg[k] += (hc * ii[k]) * trq[k];
     return is_finite(vel[k]) && is_finite(omg[k]) && is_finite(pos[k]);
   }
 };
@@ -164,8 +251,9 @@ void Engine::step(std::int64_t nsteps) {
   ThreadScope ts(scene_.threads);
   const std::size_t n = state_.size();
   if (inv_mass_.size() != n) refresh_derived();
-  const double h = 0.5 * dt_;
-  const double dt = dt_;
+  double h = 0.5 * dt_;
+  double dt = dt_;
+  const bool adaptive = scene_.integration.adaptive.enabled;
   GrainState& s = state_;
   ForceKernel& kern = *kernel_;
   const std::int64_t check = scene_.integration.blowup_check_interval;
@@ -188,6 +276,7 @@ void Engine::step(std::int64_t nsteps) {
   view.shaped = shaped;
   view.pin = s.has_shapes() ? s.principal_inertia.data() : nullptr;
   view.h = h;
+  view.hc = h;
   view.dt = dt;
   view.pb = scene_.periodic;
   view.lx = view.pb.x ? view.pb.x_hi - view.pb.x_lo : 0.0;
@@ -229,7 +318,10 @@ void Engine::step(std::int64_t nsteps) {
     // Contact-event impulses into the half-step velocities, before the closing kick.
     if (corrections) kern.apply_impulses(s, view.im);
     ++step_;
-    time_ = static_cast<double>(step_) * dt_;  // no drift from repeated addition
+    // A fixed step: no drift from repeated addition. An adaptive one sums its
+    // steps; the sum is in the checkpoint, so a restart continues it exactly.
+    if (adaptive) time_ += dt;
+    else time_ = static_cast<double>(step_) * dt_;
     if (kern.max_overlap_fraction() > scene_.integration.max_overlap_fraction) {
       const auto w = kern.worst_contact(n);
       const std::string who =
@@ -246,6 +338,17 @@ void Engine::step(std::int64_t nsteps) {
     // except after the last step and where the energy check needs the
     // full-step velocities.
     const bool fuse = it + 1 < nsteps && step_ % check != 0;
+    // The next step's dt, from the half-step velocities (the closing kick
+    // still uses this step's dt/2).
+    view.hc = h;
+    if (adaptive) {
+      set_dt(next_dt(dt));
+      dt = dt_;
+      h = 0.5 * dt;
+      view.h = h;
+      view.dt = dt;
+      predictor.h = h;
+    }
     bool finite = true;
     disp2 = 0.0;
     const StepView base = with_reference();

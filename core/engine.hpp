@@ -10,6 +10,9 @@
 ///      parallel into per-pair slots, then each grain sums its pairs in
 ///      ascending pair order (thread-count independent, rule 3);
 ///   3. half kick   v += F/m dt/2.
+/// With Integration::adaptive on, dt changes between steps (adaptive_step):
+/// the closing kick of a step uses the step's own dt/2, the next opening kick
+/// the next dt/2.
 /// Failures are reported by throwing `core::Error`; core never logs.
 #include <cstdint>
 #include <memory>
@@ -92,8 +95,15 @@ class Engine {
   std::optional<std::size_t> index_of(GrainId id) const;
   /// The scene this engine runs.
   const Scene& scene() const { return scene_; }
-  /// Time step in use [s].
+  /// Time step in use [s] (the next step's, with the adaptive step).
   double dt() const { return dt_; }
+  /// The base step [s]: dt of a fixed-step run, and the adaptive step's floor.
+  double base_dt() const { return dt_base_; }
+  /// The adaptive step's ceiling before Integration::adaptive.limit_fraction
+  /// [s]: the stability limit with every mode stiffened by z f, z the most
+  /// touching contacts on one grain now and f the largest 1 + m r_b² / I_min
+  /// of a non-spherical grain (1 for spheres).
+  double adaptive_limit() const;
   /// Contact time and limit for the most restrictive reduced mass present.
   ContactTimes limits() const;
   /// Steps taken so far.
@@ -113,6 +123,9 @@ class Engine {
  private:
   void validate_scene() const;
   void choose_dt();
+  double next_dt(double dt);
+  double fastest_closing() const;
+  void set_dt(double dt);
   void ensure_neighbours(bool force_rebuild);
   void compute_forces();
   void check_blowup();
@@ -124,6 +137,8 @@ class Engine {
   GrainState state_;
   std::unique_ptr<ForceKernel> kernel_;
   double dt_ = 0;
+  double dt_base_ = 0;  // dt_ of a fixed-step run; the adaptive step's floor
+  std::vector<std::int32_t> touching_;  // adaptive_limit's per-grain contact counts (scratch)
   std::int64_t step_ = 0;
   double time_ = 0;
   GrainId next_id_ = 0;

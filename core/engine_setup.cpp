@@ -126,6 +126,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
     push_grain(state_, grains[k], next_id_++);
   }
   choose_dt();
+  dt_base_ = dt_;
   const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
   kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax, dt_);
   ThreadScope ts(scene_.threads);
@@ -152,7 +153,12 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(sce
   // with (dt_fraction is resolved once, when the first engine is built, and a
   // later removal of the lightest grain must not change it on resume). An
   // explicit integration.dt in the scene overrides it (a branch that sets dt).
-  if (scene_.integration.dt <= 0.0 && cp.dt > 0.0) dt_ = cp.dt;
+  const double cp_base = cp.base_dt > 0.0 ? cp.base_dt : cp.dt;
+  if (scene_.integration.dt <= 0.0 && cp_base > 0.0) dt_ = cp_base;
+  dt_base_ = dt_;
+  // An adaptive step grown above the same base goes on where it was; a
+  // fixed-step run (full dynamics) restarts at the base step.
+  if (scene_.integration.adaptive.enabled && cp.base_dt > 0.0 && cp.base_dt == dt_base_) dt_ = cp.dt;
   const double rmax = state_.size() ? *std::max_element(state_.radius.begin(), state_.radius.end()) : 0.0;
   kernel_ = std::make_unique<ForceKernel>(scene_, scene_.integration.skin_fraction * 2.0 * rmax, dt_);
   ThreadScope ts(scene_.threads);
@@ -222,6 +228,14 @@ void Engine::validate_scene() const {
   if (!(in.dt_fraction > 0.0)) bad("integration: dt_fraction must be > 0");
   if (!(in.skin_fraction > 0.0)) bad("integration: skin_fraction must be > 0");
   if (in.blowup_check_interval < 1) bad("integration: blowup_check_interval must be >= 1");
+  const AdaptiveStep& a = in.adaptive;
+  if (!(a.quiet_speed >= 0.0) || !std::isfinite(a.quiet_speed))
+    bad("integration.adaptive: quiet_speed must be a finite number >= 0, got " + number_text(a.quiet_speed));
+  if (!(a.growth > 1.0) || !std::isfinite(a.growth))
+    bad("integration.adaptive: growth must be a finite number > 1, got " + number_text(a.growth));
+  if (a.level_steps < 1) bad("integration.adaptive: level_steps must be >= 1");
+  if (!(a.limit_fraction > 0.0 && a.limit_fraction <= 1.0))
+    bad("integration.adaptive: limit_fraction must be in (0, 1], got " + number_text(a.limit_fraction));
   for (const Wall& w : scene_.walls)
     if (w.kind == Wall::Kind::Cylinder && !(w.radius > 0.0)) bad("cylinder wall: radius must be > 0");
   const Periodicity& p = scene_.periodic;
@@ -242,6 +256,7 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   push_grain(state_, spec, next_id_);
   kernel_->append_grain(n);
   refresh_derived();
+  set_dt(dt_base_);  // a new grain may collide: the adaptive step starts again from the base
   kernel_->rebuild(state_);
   kernel_->compute(state_, current_velocities(), dt_, false);
   reset_energy_baseline();
@@ -256,6 +271,7 @@ void Engine::remove_grain(GrainId id) {
   state_.erase(*idx);
   kernel_->erase_grain(*idx, n);
   refresh_derived();
+  set_dt(dt_base_);  // the neighbours start to move: the adaptive step starts again from the base
   kernel_->rebuild(state_);
   // F(t) without the removed grain, at the same instant (no spring increment).
   kernel_->compute(state_, current_velocities(), dt_, false);
@@ -268,6 +284,7 @@ Checkpoint Engine::checkpoint() const {
   cp.step = step_;
   cp.time = time_;
   cp.dt = dt_;
+  cp.base_dt = dt_ != dt_base_ ? dt_base_ : 0.0;
   cp.next_id = next_id_;
   const auto& pl = kernel_->pairs;
   for (std::size_t p = 0; p < pl.size(); ++p) {

@@ -74,6 +74,19 @@ void ForceKernel::refresh_grain_constants(const GrainState& s) {
   }
 }
 
+void ForceKernel::set_dt(double dt, const GrainState& s) {
+  dt_ = dt;
+  const bool cal = scene_.integration.contact_corrections;
+  if (!cal) return;  // C_n does not depend on dt
+  for (std::size_t k = 0; k < wall_damping_.size() && k < s.size(); ++k)
+    wall_damping_[k] = contact_damping(law_, zeta_, s.mass[k], dt_, cal);
+  for (std::size_t p = 0; p < pairs.size() && p < pairs.damping.size(); ++p) {
+    if (pairs.i[p] >= s.size() || pairs.j[p] >= s.size()) continue;  // a list awaiting its rebuild
+    const double ma = s.mass[pairs.i[p]], mb = s.mass[pairs.j[p]];
+    pairs.damping[p] = contact_damping(law_, zeta_, ma * mb / (ma + mb), dt_, cal);
+  }
+}
+
 VelocityPredictor ForceKernel::evaluation_velocities(const VelocityPredictor& pred_in, std::size_t n, bool par) {
   // The caller's arrays, the state's (a pure evaluation), or computed here
   // once per grain (the same values pred.v(k) and pred.w(k) give).

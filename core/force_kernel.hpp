@@ -246,6 +246,9 @@ class ForceKernel {
   void update_neighbours(const GrainState& s, bool force, double max_displacement2);
   /// Refresh per-grain derived constants (wall damping) after grains change.
   void refresh_grain_constants(const GrainState& s);
+  /// Change the time step the damping is calibrated to (the adaptive step):
+  /// C_n of every listed pair and wall contact, as a list build at `dt` gives.
+  void set_dt(double dt, const GrainState& s);
   /// True when the list is valid for n grains (no forced rebuild pending).
   bool list_valid(std::size_t n) const { return pairs.reference.size() == n; }
   /// Compute F and τ on every grain into s.force / s.torque. `pred` gives the

@@ -47,6 +47,27 @@ struct Fluid {
   double density = 0.0;    ///< ρ_f [kg/m³]; buoyancy (1 - ρ_f/ρ_p) g when > 0
 };
 
+/// The adaptive time step (docs/physics.md, "The adaptive time step"): the
+/// base step while anything moves fast enough for a collision's restitution
+/// to matter, larger steps in quiet phases. Off by default: full dynamics.
+struct AdaptiveStep {
+  bool enabled = false;  ///< off: every step is the base step
+  /// A step is quiet while no contact (two grains, or a grain and a wall,
+  /// whose bounding spheres overlap) closes faster than this at the half step
+  /// [m/s] (non-spheres add r_b |ω| of each member); one faster contact sends
+  /// the next step back to the base dt. Free spin and sliding close nothing. 5 mm/s closes a contact by under 1e-6 m in a
+  /// contact time at the paper's stiffness, far below the static overlaps
+  /// under gravity.
+  double quiet_speed = 5e-3;
+  /// Each growth multiplies dt by this (> 1).
+  double growth = 2.0;
+  /// Quiet steps at one dt before it grows again (>= 1).
+  std::int64_t level_steps = 200;
+  /// The largest dt: this fraction of the multi-contact stability limit
+  /// (Engine::adaptive_limit, in (0, 1]).
+  double limit_fraction = 0.8;
+};
+
 /// Time integration and safety settings.
 struct Integration {
   /// Time step [s]; 0 means `dt_fraction * t_c` with t_c the contact time.
@@ -68,6 +89,8 @@ struct Integration {
   /// (docs/physics.md, "Accuracy of the restitution"). Off: the plain
   /// velocity-Verlet scheme (LAMMPS-like).
   bool contact_corrections = true;
+  /// The adaptive time step; off by default.
+  AdaptiveStep adaptive;
 };
 
 /// Everything that describes a scene except the grains themselves.

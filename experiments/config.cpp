@@ -250,6 +250,22 @@ std::vector<Field> config_fields(Config& c) {
                            "overlap / smallest radius taken as a blow-up", 0, kInf, true),
                     boolean("contact_corrections", c.integration.contact_corrections,
                             "C_n calibrated to dt and start/end events of sphere contacts (off: plain Verlet)"),
+                    section("adaptive", "adaptive time step: the base dt while any grain moves faster than "
+                                        "quiet_speed, growing in quiet phases (off: full dynamics; docs/physics.md)",
+                            [&c] {
+                              auto& a = c.integration.adaptive;
+                              return std::vector<Field>{
+                                  boolean("enabled", a.enabled, "adapt dt to the state (off: every step the base dt)"),
+                                  number("quiet_speed", a.quiet_speed,
+                                         "largest |v| + r|omega| of a quiet step [m/s]; faster: back to the base dt", 0,
+                                         kInf),
+                                  number("growth", a.growth, "factor of each growth of dt (> 1)", 1, kInf, true),
+                                  integer("level_steps", a.level_steps, "steps between two growths of dt", 1,
+                                          1'000'000'000),
+                                  number("limit_fraction", a.limit_fraction,
+                                         "largest dt / the multi-contact stability limit", 0, 1, true),
+                              };
+                            }),
                 };
               }),
       section("stability", "mechanical-stability certificate thresholds (docs/physics.md)",

@@ -61,6 +61,8 @@ void for_each_field(const core::Checkpoint& cp, F&& f) {
   f("step", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.step); });
   f("time", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.time); });
   f("dt", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.dt); });
+  // Only a grown adaptive step has a base apart from dt; other states keep their hashes.
+  if (cp.base_dt > 0.0) f("base_dt", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.base_dt); });
   f("next_id", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.next_id); });
 }
 }  // namespace
@@ -108,7 +110,7 @@ std::string first_difference(const core::Checkpoint& a, const core::Checkpoint& 
         core::for_each_restart_list(a, [&](const core::RestartList& list, const auto&, auto) {
           entries = entries || name == list.name;
         });
-        const bool scalar = name == "step" || name == "time" || name == "dt" || name == "next_id";
+        const bool scalar = name == "step" || name == "time" || name == "dt" || name == "base_dt" || name == "next_id";
         if (entries) who = " entry " + std::to_string(k);
         else if (!scalar && k < a.grains.id.size()) who = " of grain " + std::to_string(a.grains.id[k]);
         return fa[f].first + who;

@@ -258,6 +258,8 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
       h5::write_attr(r.get(), "integrator_step", cp.step);
       h5::write_attr(r.get(), "time", cp.time);
       h5::write_attr(r.get(), "dt", cp.dt);
+      // Only an adaptive step grown above its base writes one (docs/ledger-format.md).
+      if (cp.base_dt > 0.0) h5::write_attr(r.get(), "base_dt", cp.base_dt);
       h5::write_attr(r.get(), "next_id", static_cast<std::uint64_t>(cp.next_id));
       h5::write_attr(r.get(), "rng_seed", rec.rng.seed);
       h5::write_attr(r.get(), "rng_purpose", rec.rng.purpose);
@@ -349,6 +351,7 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
     cp.step = h5::read_attr_i64(r.get(), "integrator_step", ro);
     cp.time = h5::read_attr_f64(r.get(), "time", ro);
     cp.dt = h5::read_attr_f64(r.get(), "dt", ro);
+    cp.base_dt = h5::has_attr(r.get(), "base_dt") ? h5::read_attr_f64(r.get(), "base_dt", ro) : 0.0;
     cp.next_id = h5::read_attr_u64(r.get(), "next_id", ro);
     const std::int64_t ng = h5::read_attr_i64(r.get(), "grains", ro);
     if (ng < 0 || ng > (std::int64_t{1} << 40)) throw h5::Failure(ro + " attribute grains", "implausible grain count");

@@ -169,15 +169,21 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
                              "medium relaxation to resume (campaign.medium_relaxation = 0)");
   RelaxSchedule sched;
   sched.max_time = c.preparation.max_time;
-  sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.dt()));
+  sched.first_check = std::max<std::int64_t>(1, std::llround(c.preparation.check_interval / prep.base_dt()));
   sched.max_interval = c.preparation.check_interval;
   sched.start_steps = restart ? restart->state.step : 0;
-  const std::int64_t max_steps = max_relax_steps(sched, prep.dt());
+  sched.start_time = restart ? restart->state.time : 0.0;
+  const bool adaptive = c.integration.adaptive.enabled;
+  const std::int64_t max_steps = max_relax_steps(sched, prep.base_dt());
+  // Before the limit, where a restart can begin (the preparation's clock starts at 0).
+  auto before_limit = [&](const core::Engine& e) {
+    return adaptive ? e.time() < sched.max_time : e.step_count() < max_steps;
+  };
   RelaxOutcome out;
   if (sedimented) {
     // Saved when the sedimentation had ended: its outcome as recorded then.
     out.steps = restart->state.step;
-    out.time = static_cast<double>(out.steps) * prep.dt();
+    out.time = adaptive ? restart->state.time : static_cast<double>(out.steps) * prep.base_dt();
     out.passed = restart->certificate.passed;
     out.hit_limit = restart->certificate.hit_step_limit;
   } else {
@@ -186,7 +192,7 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
       // Only at a check that failed before the limit: the restart then steps
       // on, exactly as the uninterrupted run does (a passing or final check
       // ends the sedimentation; a restart cannot begin there).
-      if (saving && !cert.check(thresholds(c)) && e.step_count() < max_steps && seconds_since(last_save) >= checkpoints->every) save();
+      if (saving && !cert.check(thresholds(c)) && before_limit(e) && seconds_since(last_save) >= checkpoints->every) save();
     });
   }
   result.interrupted = out.interrupted;
@@ -207,7 +213,7 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
     sw.max_time = c.campaign.medium_relaxation;
     sw.first_check = c.campaign.first_check_steps;
     sw.max_interval = c.campaign.check_interval;
-    sw.window = rest_window(s, engine->dt());
+    sw.window = rest_window(s, engine->base_dt());
     result.medium_switch.phi_before = measure(*engine, s).phi;
     last = relax(*engine, thresholds(c), sw, stop, [&](const core::Engine& e, const core::StabilityCertificate& cert) {
       if (!progress) return;
@@ -285,15 +291,15 @@ StepResult removal_step(core::Engine& e, const Setup& s, std::int64_t k, const s
   sched.max_time = c.campaign.max_relax_time;
   sched.first_check = c.campaign.first_check_steps;
   sched.max_interval = c.campaign.check_interval;
-  sched.window = rest_window(s, e.dt());
-  const std::int64_t start = e.step_count();
+  sched.window = rest_window(s, e.base_dt());
+  const double start_time = e.time();
   const RelaxOutcome out = relax(e, thresholds(c), sched, stop, [&](const core::Engine& en, const core::StabilityCertificate& cert) {
     if (!progress) return;
     Progress p;
     p.phase = "removal";
     p.step = k;
     p.total = c.campaign.removals;
-    p.time = static_cast<double>(en.step_count() - start) * en.dt();
+    p.time = en.time() - start_time;
     p.kinetic_ratio = cert.kinetic_ratio;
     p.unbalanced_force = cert.unbalanced_force;
     p.phi = before.phi;

@@ -73,7 +73,10 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
     }
     return true;
   };
-  const double dt = engine.dt();
+  // Check periods in base steps (a restart may find the adaptive step grown).
+  const double dt = engine.base_dt();
+  const bool adaptive = engine.scene().integration.adaptive.enabled;
+  const double clock_start = engine.time() - schedule.start_time;
   const RestWindow& window = schedule.window;
   const bool windowed = window.steps > 0;
   if (windowed && schedule.start_steps > 0)
@@ -118,7 +121,7 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
     // final certificate is always one the uninterrupted run computed too (a
     // restored engine's contact list is rebuilt from full-step velocities,
     // so its certificate before stepping could differ in the last bits).
-    if (schedule.start_steps >= max_steps)
+    if (adaptive ? !(schedule.start_time < schedule.max_time) : schedule.start_steps >= max_steps)
       throw std::invalid_argument("relaxation restart at step " + std::to_string(schedule.start_steps) +
                                   " is not before the limit of " + std::to_string(max_steps) + " steps");
     std::int64_t at = 0;  // the checks the uninterrupted run makes
@@ -141,9 +144,16 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
       return out;
     }
   }
-  while (out.steps < max_steps) {
+  // Steps left before the limit: exact for a fixed step; with the adaptive
+  // step, enough at the current dt to reach max_time.
+  auto steps_left = [&]() -> std::int64_t {
+    if (!adaptive) return max_steps - out.steps;
+    const double left = schedule.max_time - (engine.time() - clock_start);
+    return left > 0.0 ? std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(left / engine.dt()))) : 0;
+  };
+  while (steps_left() > 0) {
     const std::int64_t n = first > 0 ? first : chunk;
-    if (!advance(std::min(n, max_steps - out.steps))) {
+    if (!advance(std::min(n, steps_left()))) {
       out.interrupted = true;
       break;
     }
@@ -159,7 +169,7 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
   }
   out.hit_limit = !out.passed && !out.interrupted;
   out.certificate.passed = out.passed;
-  out.time = static_cast<double>(out.steps) * dt;
+  out.time = adaptive ? engine.time() - clock_start : static_cast<double>(out.steps) * dt;
   return out;
 }
 

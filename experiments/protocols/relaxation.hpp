@@ -57,6 +57,10 @@ struct RelaxSchedule {
   /// continued from its checkpoint), anywhere before the limit: the checks
   /// then go on exactly as in the uninterrupted run. 0: a fresh start.
   std::int64_t start_steps = 0;
+  /// Simulated time those steps covered [s] (with the adaptive step, where
+  /// time is not steps × dt; the relaxation's clock starts at
+  /// Engine::time() - start_time).
+  double start_time = 0.0;
   /// The rest window that must pass with the certificate. Only for a fresh
   /// start (start_steps = 0): the window's first state is not checkpointed.
   RestWindow window;
@@ -86,6 +90,7 @@ struct RelaxOutcome {
 };
 
 /// The step limit of a relaxation: max_time / dt, rounded up (at least 1).
+/// With the adaptive step the limit is max_time itself (relax).
 std::int64_t max_relax_steps(const RelaxSchedule& schedule, double dt);
 
 /// Step `engine` until its certificate meets `thresholds` (and, with a rest
@@ -94,6 +99,8 @@ std::int64_t max_relax_steps(const RelaxSchedule& schedule, double dt);
 /// after which nothing moves is certified before any step; with one, after
 /// one window. The window starts at step 0 and restarts at the first check
 /// at least `window.steps` after its start whose window fails.
+/// Check periods are counted in steps of the engine's base step; the limit is
+/// max_time of simulated time (steps × dt, or the sum of adaptive steps).
 /// The schedule depends only on steps since the start, so a relaxation is a
 /// pure function of its start state (resume and replay rely on it). `stop`
 /// (may be null) abandons the relaxation within kStopPollSteps steps, also

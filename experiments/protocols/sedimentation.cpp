@@ -144,7 +144,7 @@ SedimentationResult settle(core::Engine& engine, const SedimentationSpec& spec,
   RelaxSchedule sched;
   sched.max_time = spec.max_time;
   sched.first_check =
-      std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(spec.check_interval_time / engine.dt())));
+      std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(spec.check_interval_time / engine.base_dt())));
   sched.max_interval = spec.check_interval_time;
   const RelaxOutcome out = relax(engine, spec.thresholds, sched, stop,
                                  [&](const core::Engine& e, const core::StabilityCertificate&) {

@@ -55,9 +55,38 @@ TEST(EngineRestart, CheckpointLayoutIsTheOneTheLedgerStores) {
   // canonical bytes in ledger/state_hash.cpp) before the new member is lost
   // on restart.
   EXPECT_EQ(sizeof(core::GrainState), 16 * sizeof(std::vector<double>));
-  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 4 * sizeof(std::vector<double>) + 4 * 8);
+  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 4 * sizeof(std::vector<double>) + 5 * 8);
   EXPECT_EQ(sizeof(core::PairSpring), 16 + sizeof(core::Vec3));
   EXPECT_EQ(sizeof(core::WallSpring), 16 + sizeof(core::Vec3));
+}
+
+TEST(EngineRestart, GrownAdaptiveStepContinuesBitForBit) {
+  // The adaptive step's state (dt grown above its base) goes through the
+  // ledger: base_dt is written, read and hashed, and the restored engine
+  // continues at the grown step exactly.
+  TempDir tmp;
+  Scene s;
+  s.scene.integration.adaptive.enabled = true;
+  s.scene.integration.adaptive.quiet_speed = 100.0;  // every step quiet: dt grows while grains fall
+  s.scene.integration.adaptive.level_steps = 100;
+  core::Engine engine(s.scene, experiments::insertion_lattice(s.spec));
+  engine.step(3000);
+  const auto cp = engine.checkpoint();
+  ASSERT_GT(cp.base_dt, 0.0);
+  ASSERT_GT(cp.dt, cp.base_dt);
+  auto led = Ledger::create(tmp / "e.ledger", sample_config(), Provenance::current(1), cp, sample_record(0));
+  const auto back = led.read_state(0);
+  EXPECT_EQ(back.base_dt, cp.base_dt);
+  EXPECT_EQ(first_difference(cp, back), "");
+  EXPECT_EQ(state_hash(cp).hex(), state_hash(back).hex());
+  core::Checkpoint base_only = cp;
+  base_only.base_dt = 0.0;  // the same state without its base: a different state
+  EXPECT_NE(state_hash(cp).hex(), state_hash(base_only).hex());
+  core::Engine restored(s.scene, back);
+  EXPECT_EQ(restored.dt(), cp.dt);
+  engine.step(700);
+  restored.step(700);
+  EXPECT_EQ(first_difference(engine.checkpoint(), restored.checkpoint()), "");
 }
 
 TEST(EngineRestart, EllipsoidStateContinuesBitForBit) {

@@ -14,6 +14,7 @@ jamlab_add_gtest(jamlab_validation_tests
   insertion_test.cpp
   relaxation_test.cpp
   restitution_scope_test.cpp
+  adaptive_step_test.cpp
 )
 
 # Fresh-process side of the determinism tests: prints the state hash.

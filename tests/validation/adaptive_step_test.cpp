@@ -1,0 +1,278 @@
+/// \file adaptive_step_test.cpp
+/// The adaptive time step (Integration::adaptive, docs/physics.md "The
+/// adaptive time step"): it grows in quiet phases up to its ceiling, returns
+/// to the base step at once when a grain moves fast, keeps the restitution at
+/// every step it can choose, stays stable at its ceiling, and restarts and
+/// runs on two threads bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "core/contact_law.hpp"
+#include "core/engine.hpp"
+#include "validation_support.hpp"
+
+namespace jamlab::validation {
+namespace {
+
+/// Equilibrium overlap of one grain resting on the floor: m g / k_n.
+double rest_overlap() { return sphere_mass() * kG / kStiffness; }
+
+/// Lateral overlap of neighbours in the layer [m]: a slight squeeze, so they
+/// touch (a contact needs δ > 0) with a force of a few grain weights.
+constexpr double kSqueeze = 1e-6;
+
+/// Spacing of the layer's lattice [m].
+constexpr double kSpacing = 2.0 * kRadius - kSqueeze;
+
+/// A square layer of `side` × `side` spheres resting on the floor, squeezed
+/// against their four neighbours in an x–y periodic box of the same size
+/// (adaptive_scene): at rest, five contacts a grain.
+std::vector<GrainSpec> resting_layer(int side) {
+  std::vector<GrainSpec> g;
+  for (int a = 0; a < side; ++a)
+    for (int b = 0; b < side; ++b) {
+      GrainSpec s;
+      s.position = {kSpacing * a, kSpacing * b, kRadius - rest_overlap()};
+      g.push_back(s);
+    }
+  return g;
+}
+
+/// The layer with one more grain held `gap` above a hollow of its middle,
+/// at rest: it falls, lands at the base step and settles.
+std::vector<GrainSpec> layer_and_dropped_grain(int side, double gap) {
+  std::vector<GrainSpec> g = resting_layer(side);
+  GrainSpec d;
+  const double c = kSpacing * (side / 2 - 0.5);
+  // In a hollow of four touching spheres the centre sits sqrt(2) R above theirs.
+  d.position = {c, c, kRadius + std::sqrt(2.0) * kRadius + gap};
+  g.push_back(d);
+  return g;
+}
+
+/// Floor, x–y periodic box of `side` lattice spacings, adaptive step on.
+Scene adaptive_scene(int threads, int side) {
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.5;
+  sc.walls = {Wall::floor(0.0)};
+  sc.periodic = {true, true, -0.5 * kSpacing, (side - 0.5) * kSpacing, -0.5 * kSpacing, (side - 0.5) * kSpacing};
+  sc.threads = threads;
+  sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
+  sc.integration.adaptive.enabled = true;
+  sc.integration.adaptive.level_steps = 50;
+  return sc;
+}
+
+/// Bitwise equality of two checkpoints' grain arrays, step, time and steps.
+void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& b) {
+  ASSERT_EQ(a.grains.size(), b.grains.size());
+  for (std::size_t k = 0; k < a.grains.size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(&a.grains.position[k], &b.grains.position[k], sizeof(Vec3))) << "grain " << k;
+    EXPECT_EQ(0, std::memcmp(&a.grains.velocity[k], &b.grains.velocity[k], sizeof(Vec3))) << "grain " << k;
+    EXPECT_EQ(0, std::memcmp(&a.grains.angular_velocity[k], &b.grains.angular_velocity[k], sizeof(Vec3)));
+    EXPECT_EQ(0, std::memcmp(&a.grains.force[k], &b.grains.force[k], sizeof(Vec3))) << "grain " << k;
+  }
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.base_dt, b.base_dt);
+  EXPECT_EQ(a.pair_springs, b.pair_springs);
+  EXPECT_EQ(a.wall_springs, b.wall_springs);
+}
+
+}  // namespace
+
+TEST(AdaptiveStep, GrowsGeometricallyInAQuietLayerUpToItsCeiling) {
+  const Scene sc = adaptive_scene(1, 6);
+  Engine e(sc, resting_layer(6));
+  const double base = e.base_dt();
+  EXPECT_EQ(e.dt(), base);
+  const double cap = sc.integration.adaptive.limit_fraction * e.adaptive_limit();
+  ASSERT_GT(cap, 2.0 * base);  // the lever exists at all
+  // The independent expectation: one doubling per level_steps quiet steps
+  // (at steps that are multiples of level_steps), until the ceiling.
+  const auto growths = static_cast<int>(std::ceil(std::log(cap / base) / std::log(2.0)));
+  for (int k = 1; k <= growths; ++k) {
+    e.step(sc.integration.adaptive.level_steps);
+    EXPECT_DOUBLE_EQ(e.dt(), std::min(base * std::pow(2.0, k), cap)) << "after growth " << k;
+  }
+  e.step(5 * sc.integration.adaptive.level_steps);
+  EXPECT_DOUBLE_EQ(e.dt(), cap);
+  // Time is the sum of the steps taken, not steps × dt.
+  EXPECT_GT(e.time(), static_cast<double>(e.step_count()) * base * 1.5);
+}
+
+TEST(AdaptiveStep, CeilingFollowsTheMostContactsOnAGrain) {
+  // The layer's inner grains touch four neighbours and the floor: z = 5. The
+  // ceiling is the pair limit with ω and ζ stiffened by sqrt(5) (spheres: f = 1).
+  const Scene sc = adaptive_scene(1, 4);
+  Engine e(sc, resting_layer(4));
+  e.step(1);
+  const double expected =
+      core::stiffened_stability_limit(sc.law, 0.5 * sphere_mass(), 5.0, sc.integration.contact_corrections);
+  EXPECT_DOUBLE_EQ(e.adaptive_limit(), expected);
+  // An independent look at the bound: at z = 1 it is the engine's pair limit.
+  EXPECT_DOUBLE_EQ(core::stiffened_stability_limit(sc.law, 0.5 * sphere_mass(), 1.0, true),
+                   e.limits().stability_limit);
+  EXPECT_LT(expected, e.limits().stability_limit / std::sqrt(5.0) * 1.0001);
+}
+
+TEST(AdaptiveStep, ReturnsToTheBaseStepAtOnceWhenAGrainMovesFast) {
+  const Scene sc = adaptive_scene(1, 4);
+  Engine e(sc, resting_layer(4));
+  e.step(10 * sc.integration.adaptive.level_steps);
+  ASSERT_GT(e.dt(), 2.0 * e.base_dt());
+  core::Checkpoint cp = e.checkpoint();
+  EXPECT_EQ(cp.base_dt, e.base_dt());
+  // One grain pushed into its +x neighbour at 2 quiet speeds: the next step
+  // is a base step. Lifted off the floor at that speed, it closes no contact.
+  core::Checkpoint lifted = cp;
+  lifted.grains.velocity[5] = {0, 0, 2.0 * sc.integration.adaptive.quiet_speed};
+  Engine up(sc, lifted);
+  up.step(1);
+  EXPECT_EQ(up.dt(), cp.dt);
+  cp.grains.velocity[5] = {2.0 * sc.integration.adaptive.quiet_speed, 0, 0};
+  Engine kicked(sc, cp);
+  EXPECT_EQ(kicked.dt(), cp.dt);  // the grown step goes on after a restore
+  kicked.step(1);
+  EXPECT_EQ(kicked.dt(), kicked.base_dt());
+  // A removal starts again from the base step too.
+  Engine removed(sc, e.checkpoint());
+  removed.remove_grain(3);
+  EXPECT_EQ(removed.dt(), removed.base_dt());
+}
+
+TEST(AdaptiveStep, FullDynamicsFromAGrownStateRunsAtTheBaseStep) {
+  const Scene sc = adaptive_scene(1, 4);
+  Engine e(sc, resting_layer(4));
+  e.step(10 * sc.integration.adaptive.level_steps);
+  ASSERT_GT(e.dt(), e.base_dt());
+  Scene fixed = sc;
+  fixed.integration.adaptive.enabled = false;
+  Engine full(fixed, e.checkpoint());
+  EXPECT_EQ(full.dt(), e.base_dt());
+  EXPECT_EQ(full.checkpoint().base_dt, 0.0);
+}
+
+TEST(AdaptiveStep, DroppedGrainLandsAtTheBaseStepAndTheLayerGrowsAgain) {
+  const Scene sc = adaptive_scene(1, 4);
+  Engine e(sc, layer_and_dropped_grain(4, 0.002));
+  const double base = e.base_dt();
+  const std::size_t d = e.grains().size() - 1;
+  bool grew_in_fall = false, base_at_touch = false, touched = false;
+  for (int s = 0; s < 40000; ++s) {
+    const bool quiet_fall = e.grains().velocity[d].z > -sc.integration.adaptive.quiet_speed;
+    if (quiet_fall && e.dt() > base) grew_in_fall = true;
+    e.step(1);
+    const double gap = e.grains().position[d].z - (kRadius + std::sqrt(2.0) * kRadius);
+    if (!touched && gap < 0.0) {
+      touched = true;
+      base_at_touch = e.dt() == base;
+    }
+  }
+  EXPECT_TRUE(grew_in_fall);   // slow at first: quiet
+  EXPECT_TRUE(touched);
+  EXPECT_TRUE(base_at_touch);  // falling at ~0.2 m/s when it lands
+  EXPECT_GT(e.dt(), 2.0 * base);  // settled again after the landing
+  EXPECT_LT(e.diagnostics().kinetic_energy, 1e-3 * sphere_mass() * kG * kRadius);
+}
+
+TEST(AdaptiveStep, RestartIsBitExactWhereverTheStepChanges) {
+  const Scene sc = adaptive_scene(1, 4);
+  const auto grains = layer_and_dropped_grain(4, 0.002);
+  Engine whole(sc, grains);
+  whole.step(9000);
+  // Splits during the quiet fall, around the landing and in the settling.
+  for (const int split : {777, 2500, 4321, 6001}) {
+    Engine first(sc, grains);
+    first.step(split);
+    Engine second(sc, first.checkpoint());
+    second.step(9000 - split);
+    SCOPED_TRACE("split at step " + std::to_string(split));
+    expect_same_bits(whole.checkpoint(), second.checkpoint());
+  }
+}
+
+TEST(AdaptiveStep, TwoThreadsGiveTheSameBits) {
+  const auto grains = layer_and_dropped_grain(4, 0.002);
+  Engine one(adaptive_scene(1, 4), grains);
+  Engine two(adaptive_scene(2, 4), grains);
+  one.step(9000);
+  two.step(9000);
+  expect_same_bits(one.checkpoint(), two.checkpoint());
+  EXPECT_GT(one.dt(), one.base_dt());
+}
+
+TEST(AdaptiveStep, RestitutionAtEveryStepItCanChoose) {
+  // A slow head-on landing on the floor (below quiet_speed, as the adaptive
+  // step meets one), no gravity, at each dt of the ladder up to the ceiling
+  // of a grain with a few contacts. The expectation is e itself.
+  const double e_target = 0.5;
+  Scene sc = zero_gravity_scene(e_target, 0.5);
+  sc.walls = {Wall::floor(0.0)};
+  const double v_in = 4e-3;
+  Engine probe(sc, resting_layer(1));
+  const double base = probe.base_dt();
+  const double cap = sc.integration.adaptive.limit_fraction *
+                     core::stiffened_stability_limit(sc.law, 0.5 * sphere_mass(), 6.0, true);
+  std::vector<double> ladder;
+  for (double dt = base; dt < cap; dt *= 2.0) ladder.push_back(dt);
+  ladder.push_back(cap);
+  for (const double dt : ladder) {
+    Scene at = sc;
+    at.integration.dt = dt;
+    GrainSpec g;
+    g.position = {0, 0, kRadius + 2.0 * dt * v_in};
+    g.velocity = {0, 0, -v_in};
+    Engine en(at, {g});
+    ASSERT_TRUE(run_through_contact(en, [&] { return floor_overlap(en); }, 100000));
+    const double e = floor_normal_velocity(en) / v_in;
+    const double tau = std::sqrt(kStiffness / sphere_mass()) * dt;
+    report("restitution at dt = t_c/" + std::to_string(probe.limits().contact_time / dt), e_target, e);
+    // The contact corrections hold e to 1e-3 while they apply (τ <= 0.5);
+    // the plain scheme beyond samples the dashpot's jumps: within 10 %.
+    EXPECT_NEAR(e, e_target, tau <= core::kCorrectionMaxTau ? 1e-3 : 0.05) << "dt " << dt;
+  }
+}
+
+TEST(AdaptiveStep, StableAtItsCeilingInAStackedBlock) {
+  // A simple-cubic block of 4 × 4 × 4 spheres under gravity in the periodic
+  // box (six contacts an inner grain), stepping at the adaptive ceiling once
+  // quiet: the mechanical energy does not grow and nothing blows up.
+  Scene sc = adaptive_scene(1, 4);
+  sc.integration.adaptive.level_steps = 1;
+  sc.integration.adaptive.growth = 1e3;  // straight to the ceiling
+  std::vector<GrainSpec> g;
+  for (int c = 0; c < 4; ++c)
+    for (const GrainSpec& s : resting_layer(4)) {
+      GrainSpec t = s;
+      // The floor carries four grains, the contact above layer j-1 carries 4 - j.
+      t.position.z += c * (2.0 * kRadius) - (3.0 + 4.0 * c - c * (c + 1) / 2.0) * rest_overlap();
+      g.push_back(t);
+    }
+  Engine e(sc, g);
+  for (int s = 0; s < 20000 && e.dt() == e.base_dt(); ++s) e.step(1);
+  ASSERT_DOUBLE_EQ(e.dt(), sc.integration.adaptive.limit_fraction * e.adaptive_limit());
+  auto energy = [&] {
+    const auto d = e.diagnostics();
+    return d.kinetic_energy + d.elastic_energy + d.potential_energy;
+  };
+  const double e0 = energy();
+  const double scale = sphere_mass() * kG * kRadius;
+  EXPECT_NO_THROW(e.step(20000));
+  EXPECT_LT(energy(), e0 + 1e-3 * scale);
+  EXPECT_LT(e.diagnostics().kinetic_energy, 1e-3 * scale);
+  // The independent control: a fixed step of twice the pair limit blows up here.
+  Scene over = sc;
+  over.integration.adaptive.enabled = false;
+  over.integration.dt = 2.0 * e.limits().stability_limit;
+  over.integration.force_dt = true;
+  Engine bad(over, g);
+  EXPECT_THROW(bad.step(20000), core::Error);
+}
+
+}  // namespace jamlab::validation
