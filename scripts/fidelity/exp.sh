@@ -11,8 +11,8 @@ for kv in "$@"; do sets+=(--set "$kv"); done
 s=$(date +%s)
 export OMP_WAIT_POLICY=PASSIVE
 if [[ -d $NAME.ledger ]]; then
-  nice -n 10 $BIN resume $NAME.ledger --threads 1 -q >> $NAME.log 2>&1; rc=$?
+  nice -n 19 $BIN resume $NAME.ledger --threads 1 -q >> $NAME.log 2>&1; rc=$?
 else
-  nice -n 10 $BIN branch $PARENT.ledger --step 0 --out $NAME.ledger "${sets[@]}" --threads 1 -q >> $NAME.log 2>&1; rc=$?
+  nice -n 19 $BIN branch $PARENT.ledger --step 0 --out $NAME.ledger "${sets[@]}" --threads 1 -q >> $NAME.log 2>&1; rc=$?
 fi
 echo "$NAME rc=$rc wall=$(( $(date +%s)-s ))s bin=$BIN $(date -u +%FT%TZ)" | tee -a exp.done

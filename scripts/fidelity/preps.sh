@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Run from a copy of scripts/fidelity under runs/ (git-ignored), e.g. mkdir -p runs/fid && cp scripts/fidelity/* runs/fid/.
 # docs/fidelity.md lists the experiments run with it and their commands.
-# Issue 16a: preparation grid, 2000 spheres, cylinder R = 5 cm (binary $JAMLAB, default ../jamlab: a build copied beside the run folder; 1 thread).
+# Issue 16a: preparation grid (preps.sh [NAME ...] makes only those), 2000 spheres, cylinder R = 5 cm (binary $JAMLAB, default ../jamlab: a build copied beside the run folder; 1 thread).
 cd "$(dirname "$0")"
 BIN=${JAMLAB:-../jamlab}
+# preps.sh [NAME ...]: only the named preparations (all of them without arguments).
+want=" $* "
 mk() { # name, jq-like python edit
   name=$1; shift
+  [[ "$want" == "  " || "$want" == *" $name "* ]] || return 0
   [[ -d $name.ledger ]] && { echo "skip $name"; return; }
   /usr/bin/python3 - "$name" "$@" <<'PY'
 import json,sys
@@ -16,7 +19,7 @@ for kv in sys.argv[2:]:
     d[ks[-1]]=json.loads(v)
 json.dump(c,open(sys.argv[1]+'.json','w'),indent=1)
 PY
-  s=$(date +%s); OMP_WAIT_POLICY=PASSIVE nice -n 10 $BIN run $name.json --ledger $name.ledger --threads 1 -q > $name.log 2>&1; rc=$?
+  s=$(date +%s); OMP_WAIT_POLICY=PASSIVE nice -n 19 $BIN run $name.json --ledger $name.ledger --threads 1 -q > $name.log 2>&1; rc=$?
   echo "$name rc=$rc wall=$(( $(date +%s)-s ))s" | tee -a preps.done
 }
 mk p-mu024 preparation.friction=0.24
