@@ -82,35 +82,39 @@ double Engine::fastest_closing() const {
   const std::size_t np = pl.size();
   const std::uint32_t* pi = pl.i.data();
   const std::uint32_t* pj = pl.j.data();
-  // Maxima are exact in any order: the same bits for any thread count.
+  // Maxima are exact in any order: the same bits for any thread count. One
+  // parallel region for all the loops (each region start costs a wake-up).
   double fastest = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : fastest) if (par)
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::size_t i = pi[p], j = pj[p];
-    const Vec3 d = kernel_->min_image(x[j] - x[i]);
-    const double dist = norm(d);
-    // Only pairs whose bounding spheres touch: every list holds those, so the
-    // verdict does not depend on when the list was built (a restored engine
-    // builds its own).
-    if (!(dist < r[i] + r[j])) continue;
-    const double closing = dist > 0.0 ? -dot(v[j] - v[i], d) / dist : norm(v[j] - v[i]);
-    fastest = std::max(fastest, closing + spin(i) + spin(j));
-  }
-  // Walls: the normal speed towards the wall of each grain whose bounding sphere touches it.
-  for (const Wall& wall : scene_.walls) {
-#pragma omp parallel for schedule(static) reduction(max : fastest) if (par)
-    for (std::size_t k = 0; k < n; ++k) {
-      double gap = 0, towards = 0;
-      if (wall.kind == Wall::Kind::Plane) {
-        gap = dot(x[k] - wall.point, wall.normal) - r[k];
-        towards = -dot(v[k], wall.normal);
-      } else {
-        const double dx = x[k].x - wall.point.x, dy = x[k].y - wall.point.y;
-        const double rho = std::sqrt(dx * dx + dy * dy);
-        gap = wall.radius - rho - r[k];
-        towards = rho > 0.0 ? (v[k].x * dx + v[k].y * dy) / rho : std::hypot(v[k].x, v[k].y);
+#pragma omp parallel if (par) reduction(max : fastest)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::size_t p = 0; p < np; ++p) {
+      const std::size_t i = pi[p], j = pj[p];
+      const Vec3 d = kernel_->min_image(x[j] - x[i]);
+      const double dist = norm(d);
+      // Only pairs whose bounding spheres touch: every list holds those, so the
+      // verdict does not depend on when the list was built (a restored engine
+      // builds its own).
+      if (!(dist < r[i] + r[j])) continue;
+      const double closing = dist > 0.0 ? -dot(v[j] - v[i], d) / dist : norm(v[j] - v[i]);
+      fastest = std::max(fastest, closing + spin(i) + spin(j));
+    }
+    // Walls: the normal speed towards the wall of each grain whose bounding sphere touches it.
+    for (const Wall& wall : scene_.walls) {
+#pragma omp for schedule(static) nowait
+      for (std::size_t k = 0; k < n; ++k) {
+        double gap = 0, towards = 0;
+        if (wall.kind == Wall::Kind::Plane) {
+          gap = dot(x[k] - wall.point, wall.normal) - r[k];
+          towards = -dot(v[k], wall.normal);
+        } else {
+          const double dx = x[k].x - wall.point.x, dy = x[k].y - wall.point.y;
+          const double rho = std::sqrt(dx * dx + dy * dy);
+          gap = wall.radius - rho - r[k];
+          towards = rho > 0.0 ? (v[k].x * dx + v[k].y * dy) / rho : std::hypot(v[k].x, v[k].y);
+        }
+        if (gap < 0.0) fastest = std::max(fastest, towards + spin(k));
       }
-      if (gap < 0.0) fastest = std::max(fastest, towards + spin(k));
     }
   }
   return fastest;

@@ -50,6 +50,7 @@ RestWindow rest_window(const Setup& s, double dt) {
   const auto& rw = c.rest_window;
   if (rw.time <= 0) return w;
   w.steps = std::max<std::int64_t>(1, std::llround(rw.time / dt));
+  w.time = rw.time;
   w.max_displacement = rw.max_displacement;
   w.mean_displacement = rw.mean_displacement;
   w.phi = rw.phi;

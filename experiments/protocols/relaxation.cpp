@@ -86,11 +86,13 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
   // The window's first state, its step and the bulk φ in the region it fixes.
   core::GrainState anchor;
   std::int64_t anchor_step = 0;
+  double anchor_time = 0;
   std::function<double(const core::GrainState&)> phi_in_region;
   double anchor_phi = 0;
   auto start_window = [&] {
     anchor = engine.grains();
     anchor_step = out.steps;
+    anchor_time = engine.time();
     if (window.bulk_phi) {
       phi_in_region = window.bulk_phi(anchor);
       anchor_phi = phi_in_region(anchor);
@@ -100,7 +102,10 @@ RelaxOutcome relax(core::Engine& engine, const core::StabilityThresholds& thresh
   // that has run its length and failed (or whose certificate failed) starts
   // again here, so the window trails the relaxation by at most one check period.
   auto window_passes = [&](bool certified) {
-    if (out.steps - anchor_step < window.steps) return false;
+    // With the adaptive step the window spans its length in simulated time.
+    const bool spans = adaptive && window.time > 0 ? engine.time() - anchor_time >= window.time
+                                                   : out.steps - anchor_step >= window.steps;
+    if (!spans) return false;
     const double dphi = phi_in_region ? std::abs(phi_in_region(engine.grains()) - anchor_phi) : -1.0;
     out.window = measure_window(anchor, engine.grains(), analysis::contact_numbers(engine).z, window, lx, ly, dphi,
                                 out.steps - anchor_step);

@@ -19,6 +19,9 @@ namespace jamlab::experiments {
 /// relaxation"). R is the grains' mean (bounding) radius, as in D_avg/R.
 struct RestWindow {
   std::int64_t steps = 0;           ///< window length in steps (0: the instantaneous certificate alone)
+  /// Window length in simulated time [s]: what the adaptive step measures
+  /// the window by (its steps vary in length); 0: steps × dt.
+  double time = 0;
   double max_displacement = 0;      ///< largest |Δx| / R of a constrained grain over the window
   double mean_displacement = 0;     ///< mean |Δx| / R of the constrained grains over the window
   double phi = 0;                   ///< largest |Δφ| of the bulk over the window

@@ -144,6 +144,38 @@ TEST(RestWindow, LayerCreepingAtThePaperRateIsNotCertified) {
   EXPECT_GT(out.window.mean_displacement, sched.window.mean_displacement);
 }
 
+TEST(RestWindow, AdaptiveStepMeasuresTheWindowAndTheLimitInSimulatedTime) {
+  // With the adaptive step (docs/physics.md) steps differ in length: the
+  // window spans its 0.05 s and the limit its max_time of simulated time.
+  Layer rest = gliding_layer(0.0);
+  rest.scene.integration.adaptive.enabled = true;
+  core::Engine e(rest.scene, rest.grains);
+  const auto sched = schedule_for(e, 1.0);
+  const double t0 = e.time();
+  const auto out = experiments::relax(e, {}, sched);
+  ASSERT_TRUE(out.passed);
+  EXPECT_GT(e.dt(), 1.5 * e.base_dt());  // nothing closes: dt grew
+  EXPECT_EQ(out.time, e.time() - t0);
+  EXPECT_GE(out.time, experiments::Config{}.rest_window.time);
+  EXPECT_LT(out.steps, sched.window.steps);  // fewer steps than the base-step window
+
+  // The creeping layer: never certified, stopped once max_time has passed.
+  const double v = kPaperDisplacementOverR * kR / 4.0;
+  Layer creep = gliding_layer(v);
+  creep.scene.integration.adaptive.enabled = true;
+  core::Engine c(creep.scene, creep.grains);
+  const auto limited = schedule_for(c, 0.2);
+  const double c0 = c.time();
+  const auto stopped = experiments::relax(c, {}, limited);
+  EXPECT_FALSE(stopped.passed);
+  EXPECT_TRUE(stopped.hit_limit);
+  EXPECT_GE(stopped.time, 0.2);
+  EXPECT_LT(stopped.time, 0.2 + 2.0 * c.dt());
+  EXPECT_EQ(stopped.time, c.time() - c0);
+  EXPECT_LT(stopped.steps, experiments::max_relax_steps(limited, c.base_dt()));
+  EXPECT_GT(stopped.window.mean_displacement, limited.window.mean_displacement);
+}
+
 TEST(RestWindow, MeasureWindowAgainstHandComputedDisplacements) {
   core::GrainState a;
   for (int i = 0; i < 4; ++i) {
