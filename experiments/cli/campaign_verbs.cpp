@@ -28,9 +28,24 @@ void print_step(const ledger::StepRecord& r) {
                r.certificate.hit_step_limit ? " (HIT THE LIMIT: not certified stable)" : "");
 }
 
+/// A fixed dt above the stability bound of the packing's most connected grain
+/// (Engine::adaptive_limit) is allowed, but say so: between that bound and
+/// a blow-up the detector sees, a packing can be shaken silently.
+void warn_above_packing_bound(const core::Engine& e) {
+  if (e.scene().integration.adaptive.enabled) return;
+  const double bound = e.adaptive_limit();
+  if (!(e.dt() > bound)) return;
+  const double tc = e.limits().contact_time;
+  spdlog::warn("dt = t_c/{:.1f} is above t_c/{:.1f}, the stability bound of this packing's most connected grain: "
+               "stability is not guaranteed and an instability may shake the packing without a detected blow-up "
+               "(measured at t_c/7 on 2000 spheres; docs/benchmarks.md, \"The adaptive time step against full dynamics\")",
+               tc / e.dt(), tc / bound);
+}
+
 /// Run the campaign loop on an open ledger, with progress and the final word.
 int campaign_loop(ledger::Ledger& led, const Setup& s, bool quiet) {
   auto engine = restore(led, led.steps() - 1, s);
+  warn_above_packing_bound(*engine);
   Reporter rep(quiet);
   const CampaignStatus st = run_campaign(
       led, *engine, s, &stop_flag(), [&](const Progress& p) { rep(p); },
