@@ -9,6 +9,7 @@ add_library(jamlab_experiments
   protocols/relaxation.cpp
   protocols/campaign.cpp
   cli_support.cpp
+  omp_wait.cpp
   sidecar.cpp
   report.cpp
   render.cpp

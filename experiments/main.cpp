@@ -9,8 +9,11 @@
 
 #include "experiments/cli/verbs.hpp"
 #include "experiments/cli_support.hpp"
+#include "experiments/omp_wait.hpp"
 
 int main(int argc, char** argv) {
+  // Before anything else: may re-execute this program with GOMP_SPINCOUNT set.
+  jamlab::experiments::apply_default_spin(argv);
   namespace cli = jamlab::experiments::cli;
   CLI::App app{"jamlab: mechanically stable random packings of frictional grains (DEM).\n"
                "Exit codes: 0 ok, 1 run failed, 2 bad input."};

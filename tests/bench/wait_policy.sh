@@ -30,7 +30,7 @@ one() {  # spin threads outfile
     passive) env+=(OMP_WAIT_POLICY=PASSIVE) ;;
     *) env+=(GOMP_SPINCOUNT="$spin") ;;
   esac
-  "${env[@]}" "$bench" --benchmark_filter="BM_EngineStep/$threads/10\$" --benchmark_repetitions=3 \
+  "${env[@]}" "$bench" --benchmark_filter="BM_EngineStep/threads:$threads/steps_per_call:10/" --benchmark_repetitions=3 \
     --benchmark_min_time=1 --benchmark_report_aggregates_only=true --benchmark_format=json > "$out" 2>/dev/null
 }
 ns() {  # jsonfile

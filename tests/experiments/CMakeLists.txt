@@ -18,6 +18,7 @@ add_executable(experiments_cli_tests
   branch_test.cpp
   replay_test.cpp
   threads_test.cpp
+  omp_wait_test.cpp
   config_errors_test.cpp
   fuzz_test.cpp
   input_damage_test.cpp

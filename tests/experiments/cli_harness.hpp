@@ -81,6 +81,8 @@ class Child {
   ChildResult wait(double timeout_s);
   /// Seconds since the spawn.
   double elapsed() const;
+  /// The child's process id.
+  pid_t pid() const { return pid_; }
 
  private:
   void reap(int status);
