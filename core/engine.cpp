@@ -63,8 +63,16 @@ double Engine::adaptive_limit() const {
   const auto& wc = kernel_->walls;
   for (std::size_t q = 0; q < wc.flags.size(); ++q)
     if (wc.flags[q] & kTouching) ++z[q % n];
-  const std::int32_t zmax = std::max(1, *std::max_element(z.begin(), z.end()));
-  return stiffened_stability_limit(scene_.law, 0.5 * mmin, static_cast<double>(zmax) * f,
+  // Anderson and Morley's bound on a graph Laplacian, λ_max <= max over
+  // edges of (d_i + d_j), with each wall contact a leaf of degree 1 (the
+  // grounded Laplacian is a principal submatrix of that graph's): the
+  // stiffening is half of it, at most the most contacts on one grain.
+  std::int32_t edge = 2;
+  for (std::size_t p = 0; p < pl.size(); ++p)
+    if (pl.flags[p] & kTouching) edge = std::max(edge, z[pl.i[p]] + z[pl.j[p]]);
+  for (std::size_t q = 0; q < wc.flags.size(); ++q)
+    if (wc.flags[q] & kTouching) edge = std::max(edge, z[q % n] + 1);
+  return stiffened_stability_limit(scene_.law, 0.5 * mmin, 0.5 * static_cast<double>(edge) * f,
                                    scene_.integration.contact_corrections);
 }
 

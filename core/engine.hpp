@@ -100,9 +100,10 @@ class Engine {
   /// The base step [s]: dt of a fixed-step run, and the adaptive step's floor.
   double base_dt() const { return dt_base_; }
   /// The adaptive step's ceiling before Integration::adaptive.limit_fraction
-  /// [s]: the stability limit with every mode stiffened by z f, z the most
-  /// touching contacts on one grain now and f the largest 1 + m r_b² / I_min
-  /// of a non-spherical grain (1 for spheres).
+  /// [s]: the stability limit with every mode stiffened by s f, s the largest
+  /// (z_i + z_j)/2 over touching contacts now (z: touching contacts of a
+  /// grain; a wall counts as z = 1) and f the largest 1 + m r_b² / I_min of
+  /// a non-spherical grain (1 for spheres).
   double adaptive_limit() const;
   /// Contact time and limit for the most restrictive reduced mass present.
   ContactTimes limits() const;

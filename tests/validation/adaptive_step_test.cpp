@@ -107,8 +107,9 @@ TEST(AdaptiveStep, GrowsGeometricallyInAQuietLayerUpToItsCeiling) {
 }
 
 TEST(AdaptiveStep, CeilingFollowsTheMostContactsOnAGrain) {
-  // The layer's inner grains touch four neighbours and the floor: z = 5. The
-  // ceiling is the pair limit with ω and ζ stiffened by sqrt(5) (spheres: f = 1).
+  // Every grain of the periodic layer touches four neighbours and the floor:
+  // z = 5, so every contact has (z_i + z_j)/2 = 5. The ceiling is the pair
+  // limit with ω and ζ stiffened by sqrt(5) (spheres: f = 1).
   const Scene sc = adaptive_scene(1, 4);
   Engine e(sc, resting_layer(4));
   e.step(1);
@@ -119,6 +120,28 @@ TEST(AdaptiveStep, CeilingFollowsTheMostContactsOnAGrain) {
   EXPECT_DOUBLE_EQ(core::stiffened_stability_limit(sc.law, 0.5 * sphere_mass(), 1.0, true),
                    e.limits().stability_limit);
   EXPECT_LT(expected, e.limits().stability_limit / std::sqrt(5.0) * 1.0001);
+}
+
+TEST(AdaptiveStep, CeilingUsesTheMostConnectedContactNotTheMostConnectedGrain) {
+  // A grain on the floor pressed by four neighbours that touch only it and
+  // the floor: z = 5 at the centre, 2 around it. The bound is the largest
+  // (z_i + z_j)/2 over contacts, (5 + 2)/2 = 3.5, where the row sum of the
+  // most connected grain (Gershgorin) gives 5.
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.walls = {Wall::floor(0.0)};
+  sc.threads = 1;
+  std::vector<GrainSpec> g(5);
+  for (auto& s : g) s.position = {0, 0, kRadius - rest_overlap()};
+  g[1].position.x = kSpacing;
+  g[2].position.x = -kSpacing;
+  g[3].position.y = kSpacing;
+  g[4].position.y = -kSpacing;
+  Engine e(sc, g);
+  e.step(1);
+  EXPECT_EQ(e.diagnostics().contacts, 4 + 5);
+  EXPECT_DOUBLE_EQ(e.adaptive_limit(), core::stiffened_stability_limit(sc.law, 0.5 * sphere_mass(), 3.5, true));
+  EXPECT_GT(e.adaptive_limit(), core::stiffened_stability_limit(sc.law, 0.5 * sphere_mass(), 5.0, true) * 1.1);
 }
 
 TEST(AdaptiveStep, ReturnsToTheBaseStepAtOnceWhenAGrainMovesFast) {
