@@ -144,11 +144,17 @@ TEST(RestWindow, LayerCreepingAtThePaperRateIsNotCertified) {
   EXPECT_GT(out.window.mean_displacement, sched.window.mean_displacement);
 }
 
+/// The gliding layer with the adaptive time step on.
+Layer adaptive_layer(double vx) {
+  Layer l = gliding_layer(vx);
+  l.scene.integration.adaptive.enabled = true;
+  return l;
+}
+
 TEST(RestWindow, AdaptiveStepMeasuresTheWindowAndTheLimitInSimulatedTime) {
   // With the adaptive step (docs/physics.md) steps differ in length: the
   // window spans its 0.05 s and the limit its max_time of simulated time.
-  Layer rest = gliding_layer(0.0);
-  rest.scene.integration.adaptive.enabled = true;
+  const Layer rest = adaptive_layer(0.0);
   core::Engine e(rest.scene, rest.grains);
   const auto sched = schedule_for(e, 1.0);
   const double t0 = e.time();
@@ -160,9 +166,7 @@ TEST(RestWindow, AdaptiveStepMeasuresTheWindowAndTheLimitInSimulatedTime) {
   EXPECT_LT(out.steps, sched.window.steps);  // fewer steps than the base-step window
 
   // The creeping layer: never certified, stopped once max_time has passed.
-  const double v = kPaperDisplacementOverR * kR / 4.0;
-  Layer creep = gliding_layer(v);
-  creep.scene.integration.adaptive.enabled = true;
+  const Layer creep = adaptive_layer(kPaperDisplacementOverR * kR / 4.0);
   core::Engine c(creep.scene, creep.grains);
   const auto limited = schedule_for(c, 0.2);
   const double c0 = c.time();
