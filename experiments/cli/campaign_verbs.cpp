@@ -28,7 +28,7 @@ void print_step(const ledger::StepRecord& r) {
                r.certificate.hit_step_limit ? " (HIT THE LIMIT: not certified stable)" : "");
 }
 
-/// A fixed dt above the stability bound of the packing's most connected grain
+/// A fixed dt above the stability bound of the packing's contact network
 /// (Engine::adaptive_limit) is allowed, but say so: between that bound and
 /// a blow-up the detector sees, a packing can be shaken silently.
 void warn_above_packing_bound(const core::Engine& e) {
@@ -36,7 +36,7 @@ void warn_above_packing_bound(const core::Engine& e) {
   const double bound = e.adaptive_limit();
   if (!(e.dt() > bound)) return;
   const double tc = e.limits().contact_time;
-  spdlog::warn("dt = t_c/{:.1f} is above t_c/{:.1f}, the stability bound of this packing's most connected grain: "
+  spdlog::warn("dt = t_c/{:.1f} is above t_c/{:.1f}, the stability bound of this packing's contact network: "
                "stability is not guaranteed and an instability may shake the packing without a detected blow-up "
                "(measured at t_c/7 on 2000 spheres; docs/benchmarks.md, \"The adaptive time step against full dynamics\")",
                tc / e.dt(), tc / bound);
