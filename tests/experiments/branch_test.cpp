@@ -3,6 +3,8 @@
 // removals; lineage is recorded (issue 4, "Tests").
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "cli_harness.hpp"
 #include "experiments/config.hpp"
 #include "ledger/ledger.hpp"
@@ -180,6 +182,39 @@ using namespace jamlab;
 /// certified with the two-contact rule; parse_stored_config keeps that rule so
 /// resume, branch and replay run the code the ledger was made with, while a
 /// fresh config (and a ledger that names the key) gets the value it says.
+TEST(Branch, DtFractionOnAStoredPackingIsFlaggedAndAnExplicitDtIsApplied) {
+  // A stored packing keeps its dt: integration.dt_fraction on a branch
+  // changes nothing and says so; integration.dt changes the step.
+  TempDir tmp("branch-dt");
+  nlohmann::json c = tiny_config(20, 0);
+  c["container"]["radius"] = 0.02;
+  c["preparation"]["max_time"] = 0.01;
+  const auto cfg = tmp / "quick.json";
+  write_text(cfg, c.dump(2));
+  const auto parent_dir = tmp / "parent.ledger";
+  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path(), 60);
+  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const double parent_dt = ledger::Ledger::open(parent_dir).read_state(0).dt;
+  const auto frac = tmp / "frac.ledger";
+  const ChildResult r = run_jamlab({"branch", parent_dir.string(), "--step", "0", "--out", frac.string(), "--set",
+                                    "integration.dt_fraction=0.04", "--set", "campaign.removals=1", "-q"},
+                                   tmp.path(), 60);
+  ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
+  EXPECT_NE((r.out + r.err).find("integration.dt_fraction does not change"), std::string::npos) << r.describe();
+  EXPECT_EQ(ledger::Ledger::open(frac).read_state(1).dt, parent_dt);
+  const auto dt = tmp / "dt.ledger";
+  std::ostringstream half;
+  half.precision(17);
+  half << 0.5 * parent_dt;
+  const ChildResult e = run_jamlab({"branch", parent_dir.string(), "--step", "0", "--out", dt.string(), "--set",
+                                    "integration.dt=" + half.str(), "--set",
+                                    "campaign.removals=1", "-q"},
+                                   tmp.path(), 60);
+  ASSERT_TRUE(e.exited && e.code == 0) << e.describe();
+  EXPECT_EQ((e.out + e.err).find("dt_fraction"), std::string::npos) << e.describe();
+  EXPECT_EQ(ledger::Ledger::open(dt).read_state(1).dt, 0.5 * parent_dt);
+}
+
 TEST(StoredConfig, KeysNewerThanTheLedgerKeepTheOldRule) {
   nlohmann::json j = nlohmann::json::parse(experiments::to_json(experiments::Config{}));
   EXPECT_EQ(experiments::parse_config(j.dump()).stability.constrained_contacts, 3);
