@@ -55,7 +55,7 @@ double Engine::adaptive_limit() const {
     const double r = state_.radius[k];
     f = std::max(f, 1.0 + state_.mass[k] * r * r / std::min({I.x, I.y, I.z}));
   }
-  auto& z = const_cast<std::vector<std::int32_t>&>(touching_);
+  auto& z = touching_;
   z.assign(n, 0);
   const auto& pl = kernel_->pairs;
   for (std::size_t p = 0; p < pl.size(); ++p)

@@ -139,7 +139,7 @@ class Engine {
   std::unique_ptr<ForceKernel> kernel_;
   double dt_ = 0;
   double dt_base_ = 0;  // dt_ of a fixed-step run; the adaptive step's floor
-  std::vector<std::int32_t> touching_;  // adaptive_limit's per-grain contact counts (scratch)
+  mutable std::vector<std::int32_t> touching_;  // adaptive_limit's per-grain contact counts (scratch)
   std::int64_t step_ = 0;
   double time_ = 0;
   GrainId next_id_ = 0;

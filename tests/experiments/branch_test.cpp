@@ -145,6 +145,17 @@ TEST(Branch, OverridesAndNoRunAndBadArgumentsLeaveNoHalfCreatedBranch) {
   EXPECT_EQ(ledger::Ledger::open(set_dir).summary(0).state_hash, parent[1].state_hash);
 }
 
+/// A parent ledger holding only a quick, uncertified step 0 of 20 grains.
+void quick_parent(const TempDir& tmp, const fs::path& parent_dir) {
+  nlohmann::json c = tiny_config(20, 0);
+  c["container"]["radius"] = 0.02;
+  c["preparation"]["max_time"] = 0.01;
+  const auto cfg = tmp / "quick.json";
+  write_text(cfg, c.dump(2));
+  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path(), 60);
+  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+}
+
 // Regression guard for a fixed bug (experiments/config.cpp, apply_override, line ~403): the value of
 // --set is parsed with nlohmann::json::parse, and only json::parse_error was
 // caught; a number beyond the double range ("1e400") throws json::out_of_range
@@ -154,14 +165,8 @@ TEST(Branch, OverridesAndNoRunAndBadArgumentsLeaveNoHalfCreatedBranch) {
 // parse_config) catch json::exception and rethrow a ConfigError naming the key.
 TEST(Branch, SetNumberOverflowIsBadInput) {
   TempDir tmp("branch-overflow");
-  nlohmann::json c = tiny_config(20, 0);
-  c["container"]["radius"] = 0.02;
-  c["preparation"]["max_time"] = 0.01;
-  const auto cfg = tmp / "quick.json";
-  write_text(cfg, c.dump(2));
-  const auto parent_dir = tmp / "parent.ledger";
-  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path(), 60);
-  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const fs::path parent_dir = tmp / "parent.ledger";
+  ASSERT_NO_FATAL_FAILURE(quick_parent(tmp, parent_dir));
   const auto out = tmp / "b.ledger";
   const ChildResult r = run_jamlab({"branch", parent_dir.string(), "--step", "0", "--out", out.string(), "--set",
                                     "campaign.friction=1e400", "--no-run", "-q"},
@@ -172,28 +177,12 @@ TEST(Branch, SetNumberOverflowIsBadInput) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-}  // namespace
-
-namespace {
-
-using namespace jamlab;
-
-/// A ledger written before `stability.constrained_contacts` existed was
-/// certified with the two-contact rule; parse_stored_config keeps that rule so
-/// resume, branch and replay run the code the ledger was made with, while a
-/// fresh config (and a ledger that names the key) gets the value it says.
 TEST(Branch, DtFractionOnAStoredPackingIsFlaggedAndAnExplicitDtIsApplied) {
   // A stored packing keeps its dt: integration.dt_fraction on a branch
   // changes nothing and says so; integration.dt changes the step.
   TempDir tmp("branch-dt");
-  nlohmann::json c = tiny_config(20, 0);
-  c["container"]["radius"] = 0.02;
-  c["preparation"]["max_time"] = 0.01;
-  const auto cfg = tmp / "quick.json";
-  write_text(cfg, c.dump(2));
-  const auto parent_dir = tmp / "parent.ledger";
-  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", parent_dir.string(), "-q"}, tmp.path(), 60);
-  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const fs::path parent_dir = tmp / "parent.ledger";
+  ASSERT_NO_FATAL_FAILURE(quick_parent(tmp, parent_dir));
   const double parent_dt = ledger::Ledger::open(parent_dir).read_state(0).dt;
   const auto frac = tmp / "frac.ledger";
   const ChildResult r = run_jamlab({"branch", parent_dir.string(), "--step", "0", "--out", frac.string(), "--set",
@@ -215,6 +204,16 @@ TEST(Branch, DtFractionOnAStoredPackingIsFlaggedAndAnExplicitDtIsApplied) {
   EXPECT_EQ(ledger::Ledger::open(dt).read_state(1).dt, 0.5 * parent_dt);
 }
 
+}  // namespace
+
+namespace {
+
+using namespace jamlab;
+
+/// A ledger written before `stability.constrained_contacts` existed was
+/// certified with the two-contact rule; parse_stored_config keeps that rule so
+/// resume, branch and replay run the code the ledger was made with, while a
+/// fresh config (and a ledger that names the key) gets the value it says.
 TEST(StoredConfig, KeysNewerThanTheLedgerKeepTheOldRule) {
   nlohmann::json j = nlohmann::json::parse(experiments::to_json(experiments::Config{}));
   EXPECT_EQ(experiments::parse_config(j.dump()).stability.constrained_contacts, 3);
