@@ -1,8 +1,10 @@
 # core/: the DEM engine. Depends on Eigen, OpenMP and Random123 only.
 add_library(jamlab_core
+  active_set.cpp
   contact_law.cpp
   engine.cpp
   engine_setup.cpp
+  engine_active.cpp
   engine_measures.cpp
   error.cpp
   force_kernel.cpp

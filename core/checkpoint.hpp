@@ -49,6 +49,9 @@ enum class ListPresence : std::uint8_t {
   WithWarmStarts,  ///< only states with warm starts (Checkpoint::has_warm_starts): sphere states store and hash no more
 };
 
+/// Checkpoint::activity of a frozen grain.
+inline constexpr std::int32_t kFrozen = -1;
+
 /// Everything needed to continue a run bit-for-bit.
 struct Checkpoint {
   GrainState grains;                 ///< positions, velocities, forces (at the phase Verlet needs), ...
@@ -63,6 +66,13 @@ struct Checkpoint {
   /// when dt is the base step (every state of a fixed-step run).
   double base_dt = 0.0;
   GrainId next_id = 0;               ///< next id to hand out (ids are never reused)
+  /// The active set's per-grain state, in storage order (Integration::active_set):
+  /// kFrozen for a frozen grain, else the rest checks it passed in a row.
+  /// Empty when the run has no active set (those states keep their hashes).
+  std::vector<std::int32_t> activity;
+  /// With `activity`: each grain's position when its current run of rest
+  /// checks began [m] (the rest check measures its drift from there).
+  std::vector<Vec3> rest_anchor;
   /// True when the state has warm starts (some grain is non-spherical and touches).
   bool has_warm_starts() const { return !pair_warm.empty() || !wall_warm.empty(); }
   /// True when this state carries the lists of `presence`.

@@ -266,6 +266,9 @@ void Engine::step(std::int64_t nsteps) {
   double h = 0.5 * dt_;
   double dt = dt_;
   const bool adaptive = scene_.integration.adaptive.enabled;
+  // The active set: the passes over grains visit the moving ones only.
+  const bool active = !activity_.empty();
+  const std::int64_t rest_every = scene_.integration.active_set.check_steps;
   GrainState& s = state_;
   ForceKernel& kern = *kernel_;
   const std::int64_t check = scene_.integration.blowup_check_interval;
@@ -314,6 +317,20 @@ void Engine::step(std::int64_t nsteps) {
     const StepView base = with_reference();
     const bool list_ok = base.reference != nullptr;
     double d2 = 0.0;
+    if (active) {
+      // A frozen grain has not moved since it froze, when its displacement
+      // was below the rebuild bound: the moving grains' maximum is enough.
+      kern.refresh_active_lists(n);
+      const std::uint32_t* const mv = kern.moving().data();
+      const std::size_t nm = kern.moving().size();
+#pragma omp parallel if (par)
+      {
+        const StepView v = base;
+#pragma omp for schedule(static) reduction(max : d2)
+        for (std::size_t e = 0; e < nm; ++e) d2 = std::max(d2, v.kick_drift(mv[e], list_ok));
+      }
+      return d2;
+    }
 #pragma omp parallel if (par)
     {
       const StepView v = base;
@@ -349,7 +366,11 @@ void Engine::step(std::int64_t nsteps) {
     // next share one pass over the grains (same arithmetic as two passes),
     // except after the last step and where the energy check needs the
     // full-step velocities.
-    const bool fuse = it + 1 < nsteps && step_ % check != 0;
+    // With the active set, loads and contact events wake frozen grains
+    // before the closing kick; the rest check wants full-step velocities.
+    const bool rest_step = active && step_ % rest_every == 0;
+    if (active && wake_pass()) kern.refresh_active_lists(n);
+    const bool fuse = it + 1 < nsteps && step_ % check != 0 && !rest_step;
     // The next step's dt, from the half-step velocities (the closing kick
     // still uses this step's dt/2).
     view.hc = h;
@@ -365,7 +386,19 @@ void Engine::step(std::int64_t nsteps) {
     disp2 = 0.0;
     const StepView base = with_reference();
     const bool list_ok = base.reference != nullptr;
-    if (fuse) {
+    if (active) {
+      const std::uint32_t* const mv = kern.moving().data();
+      const std::size_t nm = kern.moving().size();
+#pragma omp parallel if (par)
+      {
+        const StepView v = base;
+#pragma omp for schedule(static) reduction(&& : finite) reduction(max : disp2)
+        for (std::size_t e = 0; e < nm; ++e) {
+          finite = v.kick(mv[e]) && finite;
+          if (fuse) disp2 = std::max(disp2, v.kick_drift(mv[e], list_ok));
+        }
+      }
+    } else if (fuse) {
 #pragma omp parallel if (par)
       {
         const StepView v = base;
@@ -394,6 +427,7 @@ void Engine::step(std::int64_t nsteps) {
     }
     if (!fuse) {
       if (step_ % check == 0) check_blowup();
+      if (rest_step) rest_check();
       if (it + 1 < nsteps) disp2 = drift_pass();
     }
   }

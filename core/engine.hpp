@@ -117,6 +117,10 @@ class Engine {
   bool shaped() const;
   /// Narrow-phase outcome counts since this engine was built (cumulative).
   NarrowPhaseCounters narrow_phase_counters() const;
+  /// Grains frozen by the active set now (0 without it).
+  std::size_t frozen_count() const;
+  /// True when grain storage index k is frozen by the active set.
+  bool frozen(std::size_t k) const { return k < activity_.size() && activity_[k] == kFrozen; }
   /// Contacts whose narrow phase failed since the last call (sorted by ids,
   /// each once; at most 64 are kept), and forget them.
   std::vector<ContactFailure> take_narrow_phase_failures();
@@ -133,6 +137,13 @@ class Engine {
   void refresh_derived();
   void reset_energy_baseline();
   VelocityPredictor current_velocities() const;
+  // The active set (engine_active.cpp).
+  void start_active_set(const std::vector<std::int32_t>& from, const std::vector<Vec3>& anchors, bool settled);
+  bool at_rest(std::size_t k, bool with_drift) const;
+  void sync_frozen();
+  bool wake_pass();
+  void rest_check();
+  void wake(std::size_t k);
 
   Scene scene_;
   GrainState state_;
@@ -146,6 +157,9 @@ class Engine {
   // Derived per-grain constants, not part of the checkpoint (the kernel owns
   // its own: shape flags, wall damping, drag, and the evaluation velocities).
   std::vector<double> inv_mass_, inv_inertia_;
+  // The active set's per-grain state (Checkpoint::activity); empty without it.
+  std::vector<std::int32_t> activity_;
+  std::vector<Vec3> rest_anchor_;  // Checkpoint::rest_anchor
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;

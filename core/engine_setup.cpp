@@ -139,6 +139,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
   }
   kernel_->rebuild(state_);
   kernel_->compute(state_, current_velocities(), dt_, false);
+  start_active_set({}, {}, false);
   reset_energy_baseline();
 }
 
@@ -205,6 +206,14 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(sce
   kernel_->compute(state_, current_velocities(), dt_, false);
   state_.force = std::move(f);
   state_.torque = std::move(t);
+  if ((!cp.activity.empty() && cp.activity.size() != n) || cp.rest_anchor.size() != cp.activity.size())
+    throw Error(ErrorKind::InvalidScene, "checkpoint activity and rest_anchor have " +
+                                             std::to_string(cp.activity.size()) + " and " +
+                                             std::to_string(cp.rest_anchor.size()) + " entries for " +
+                                             std::to_string(n) + " grains");
+  // A stored state without the active set's history (a full-dynamics parent)
+  // is a settled packing: what is at rest in it freezes at once.
+  start_active_set(cp.activity, cp.rest_anchor, true);
   reset_energy_baseline();
 }
 
@@ -236,6 +245,18 @@ void Engine::validate_scene() const {
   if (a.level_steps < 1) bad("integration.adaptive: level_steps must be >= 1");
   if (!(a.limit_fraction > 0.0 && a.limit_fraction <= 1.0))
     bad("integration.adaptive: limit_fraction must be in (0, 1], got " + number_text(a.limit_fraction));
+  const ActiveSet& as = in.active_set;
+  if (!(as.rest_distance >= 0.0) || !std::isfinite(as.rest_distance))
+    bad("integration.active_set: rest_distance must be a finite number >= 0, got " + number_text(as.rest_distance));
+  if (!(as.rest_speed >= 0.0) || !std::isfinite(as.rest_speed))
+    bad("integration.active_set: rest_speed must be a finite number >= 0, got " + number_text(as.rest_speed));
+  if (!(as.rest_force >= 0.0) || !std::isfinite(as.rest_force))
+    bad("integration.active_set: rest_force must be a finite number >= 0, got " + number_text(as.rest_force));
+  if (!(as.wake_force >= as.rest_force) || !std::isfinite(as.wake_force))
+    bad("integration.active_set: wake_force must be a finite number >= rest_force, got " +
+        number_text(as.wake_force));
+  if (as.check_steps < 1) bad("integration.active_set: check_steps must be >= 1");
+  if (as.rest_checks < 1) bad("integration.active_set: rest_checks must be >= 1");
   for (const Wall& w : scene_.walls)
     if (w.kind == Wall::Kind::Cylinder && !(w.radius > 0.0)) bad("cylinder wall: radius must be > 0");
   const Periodicity& p = scene_.periodic;
@@ -251,14 +272,22 @@ std::optional<std::size_t> Engine::index_of(GrainId id) const {
 
 GrainId Engine::add_grain(const GrainSpec& spec) {
   validate_grain(spec, scene_, state_.size());
+  if (!activity_.empty() && spec.shaped())
+    throw Error(ErrorKind::InvalidScene,
+                "integration.active_set: only sphere scenes can freeze grains (set active_set.enabled false)");
   ThreadScope ts(scene_.threads);
   const std::size_t n = state_.size();
   push_grain(state_, spec, next_id_);
+  if (!activity_.empty()) {  // a new grain moves
+    activity_.push_back(0);
+    rest_anchor_.push_back(state_.position.back());
+  }
   kernel_->append_grain(n);
   refresh_derived();
   set_dt(dt_base_);  // a new grain may collide: the adaptive step starts again from the base
   kernel_->rebuild(state_);
   kernel_->compute(state_, current_velocities(), dt_, false);
+  sync_frozen();
   reset_energy_baseline();
   return next_id_++;
 }
@@ -268,6 +297,19 @@ void Engine::remove_grain(GrainId id) {
   if (!idx) throw Error(ErrorKind::UnknownGrain, "no grain with id " + std::to_string(id));
   ThreadScope ts(scene_.threads);
   const std::size_t n = state_.size();
+  if (!activity_.empty()) {
+    // The removed grain's neighbours start moving (their load changes now).
+    const auto& pl = kernel_->pairs;
+    for (std::size_t p = 0; p < pl.size(); ++p) {
+      if (!(pl.flags[p] & kTouching)) continue;
+      const std::size_t other = pl.i[p] == *idx ? pl.j[p] : pl.j[p] == *idx ? pl.i[p] : n;
+      if (other == n) continue;
+      activity_[other] = 0;
+      rest_anchor_[other] = state_.position[other];
+    }
+    activity_.erase(activity_.begin() + static_cast<std::ptrdiff_t>(*idx));
+    rest_anchor_.erase(rest_anchor_.begin() + static_cast<std::ptrdiff_t>(*idx));
+  }
   state_.erase(*idx);
   kernel_->erase_grain(*idx, n);
   refresh_derived();
@@ -275,6 +317,7 @@ void Engine::remove_grain(GrainId id) {
   kernel_->rebuild(state_);
   // F(t) without the removed grain, at the same instant (no spring increment).
   kernel_->compute(state_, current_velocities(), dt_, false);
+  sync_frozen();
   reset_energy_baseline();
 }
 
@@ -286,6 +329,8 @@ Checkpoint Engine::checkpoint() const {
   cp.dt = dt_;
   cp.base_dt = dt_ != dt_base_ ? dt_base_ : 0.0;
   cp.next_id = next_id_;
+  cp.activity = activity_;
+  cp.rest_anchor = rest_anchor_;
   const auto& pl = kernel_->pairs;
   for (std::size_t p = 0; p < pl.size(); ++p) {
     if (pl.spring[p] == Vec3{}) continue;

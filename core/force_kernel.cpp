@@ -138,7 +138,15 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // without storing and re-reading a moment per pair;
   // tests/validation/determinism_test.cpp compares the two paths bit for bit.
   double worst = 0.0;
-  if (!any_shaped_ && (!par || omp_get_max_threads() == 1)) {
+  if (active_set() && update) {
+    // A step with the active set: the gather path on any thread count (the
+    // scatter's sums, bit for bit), over the lists of what moves.
+    refresh_active_lists(n);
+    std::int64_t touching = 0;
+    const double pair_worst = sphere_pairs_active(s, pred, dt, par, touching);
+    const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(live_pairs_.size());
+    worst = std::max(pair_worst, sphere_gather_active(s, pred, dt, par, sparse));
+  } else if (!any_shaped_ && (!par || omp_get_max_threads() == 1)) {
     worst = sphere_scatter(s, pred, dt, update);
   } else {
     std::int64_t touching = 0;  // an integer sum: exact in any order
@@ -150,6 +158,8 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
                                            : sphere_gather(s, pred, dt, update, par, sparse);
     worst = std::max(pair_worst, grain_worst);
   }
+  // A pure evaluation rewrites the flags of settled pairs: they settle again.
+  if (active_set() && !update) active_stale_ = true;
   max_overlap_fraction_ = worst / rmin_;
   if (any_shaped_)
     for (const auto& c : thread_counters_) counters_.add(c);  // thread order: a fixed order

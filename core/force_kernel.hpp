@@ -18,7 +18,9 @@
 namespace jamlab::core {
 
 /// Bits of a contact's flag byte.
-enum ContactFlag : std::uint8_t { kTouching = 1, kSliding = 2 };
+/// kSettled (active set only): both grains frozen and the pair evaluated at
+/// rest since, so its slots hold what any evaluation would give until one wakes.
+enum ContactFlag : std::uint8_t { kTouching = 1, kSliding = 2, kSettled = 4 };
 
 /// Verlet neighbour list of grain pairs (i < j, storage indices, sorted by (i, j))
 /// with per-pair contact history and outputs, plus a per-grain index (CSR) of
@@ -297,6 +299,26 @@ class ForceKernel {
   /// Minimum-image form of a separation in the periodic directions.
   Vec3 min_image(Vec3 d) const { return minimum_image(d, lx_, ly_); }
 
+  /// The active set (Integration::active_set). `frozen` holds 1 per frozen
+  /// grain (size n, or empty: every grain moves). A frozen grain has zero
+  /// velocity and its evaluation velocities are zero, so a pair of two
+  /// frozen grains evaluated without a spring update gives the same bits
+  /// every time: a step evaluates it once (kSettled) and skips it after.
+  /// The caller marks the lists stale when `frozen` changes.
+  std::vector<std::uint8_t> frozen;
+  /// Grains not frozen, ascending (valid after refresh_active_lists).
+  const std::vector<std::uint32_t>& moving() const { return moving_; }
+  /// Grains whose sums a step recomputes, ascending: the moving ones and the
+  /// frozen ones with a pair still evaluated (the others keep their forces).
+  const std::vector<std::uint32_t>& gathered() const { return gathered_; }
+  /// Mark the active lists stale (a grain froze or woke, grains changed).
+  void mark_active_stale() { active_stale_ = true; }
+  /// Rebuild moving(), gathered() and the evaluated pairs when stale (and
+  /// after a list build): serial, in ascending order.
+  void refresh_active_lists(std::size_t n);
+  /// True when the active set is in use (frozen sized to the grains).
+  bool active_set() const { return !frozen.empty(); }
+
   PairList pairs;        ///< grain–grain list and history
   WallContacts walls;    ///< grain–wall history
   /// Velocities and angular velocities at the evaluation time (scratch, a
@@ -339,6 +361,13 @@ class ForceKernel {
                       std::int64_t& touching);
   /// Pass 2 with non-spherical grains: body force and drag, touching pairs, walls.
   double shaped_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par);
+  /// The active set's pass 1 for spheres: the evaluated pairs only, a pair
+  /// of two frozen grains at rest (no spring update, no events) and marked kSettled.
+  double sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
+                             std::int64_t& touching);
+  /// The active set's pass 2 for spheres: the gathered grains only, a frozen
+  /// one's walls at rest.
+  double sphere_gather_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool sparse);
   SpherePairView sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
                                   bool update);
   SphereGrainView sphere_grain_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
@@ -370,6 +399,11 @@ class ForceKernel {
   bool corrections_ = false;
   std::vector<std::vector<ContactImpulse>> pair_impulses_, wall_impulses_;
   std::vector<double> spin_bound_;             ///< I_max / I_min per grain: |ω| during a free rotation <= this × |ω| at its ends
+  // The active set's lists (refresh_active_lists); stale after any change
+  // of `frozen`, a list build or a pair settling.
+  std::vector<std::uint32_t> moving_, gathered_, live_pairs_;
+  std::vector<std::uint8_t> needs_gather_;
+  bool active_stale_ = true;
   // Scratch, reused between builds (no allocation in steady state).
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
   std::vector<std::vector<std::uint32_t>> thread_i_, thread_j_;

@@ -167,7 +167,9 @@ void ForceKernel::build(const GrainState& s) {
     if (o < pairs.size() && pairs.i[o] == next.i[p] && pairs.j[o] == next.j[p]) {
       next.spring[p] = pairs.spring[o];
       if (have_flags) {
-        next.flags[p] = pairs.flags[o];
+        // Not kSettled: the slots' outputs are not carried, so a settled pair
+        // is evaluated once more (the same bits, which is why it may be skipped).
+        next.flags[p] = static_cast<std::uint8_t>(pairs.flags[o] & ~kSettled);
         next.overlap[p] = pairs.overlap[o];
       } else if (!(pairs.spring[o] == Vec3{})) {
         next.flags[p] = kTouching;  // after an erase: a non-zero spring means a live contact
@@ -205,6 +207,7 @@ void ForceKernel::build(const GrainState& s) {
     for (std::size_t p = 0; p < total; ++p) next.j_pair[fill[next.j[p]]++] = static_cast<std::uint32_t>(p);
   }
   pairs = std::move(next);
+  active_stale_ = true;  // pair indices changed
 }
 
 void ForceKernel::erase_grain(std::size_t r, std::size_t n_before) {

@@ -68,6 +68,35 @@ struct AdaptiveStep {
   double limit_fraction = 0.8;
 };
 
+/// The active set (docs/physics.md, "The active set"): grains at rest are
+/// frozen, neither integrated nor their mutual contacts evaluated, until a
+/// force from a moving neighbour or a contact event wakes them. Off by
+/// default: full dynamics. Sphere scenes only.
+struct ActiveSet {
+  bool enabled = false;  ///< off: every grain is integrated every step
+  /// A grain is at rest at a check when it has drifted at most this × R
+  /// from where its run of rest checks began. 2e-6 R over the 400 default
+  /// steps (3 ms at the paper's t_c/50) is a creep of 7e-4 R/s, 3e-5 R over
+  /// a 0.05 s rest window: the window's own mean tolerance. A grain held by
+  /// contacts vibrates by less (1e-9 m at 3e-5 m/s and k_n = 1e5 N/m).
+  double rest_distance = 2e-6;
+  /// ... and |v| and R|ω| are at most this [m/s] (no grain frozen in flight),
+  double rest_speed = 1e-4;
+  /// ... and |F_net| <= this × m g and |τ_net| <= this × m g R, and none of
+  /// its contacts slides. Unbalanced by 2e-3 m g, a grain held by contacts
+  /// of stiffness k_n is 3e-10 m from its balance: what freezing it misses.
+  double rest_force = 2e-3;
+  /// A frozen grain wakes when |F_net| or |τ_net| / R exceeds this × m g:
+  /// the certificate's max_force_ratio, so no frozen grain fails it, and
+  /// five times rest_force, so the ringing of a settling packing does not
+  /// wake what it froze.
+  double wake_force = 1e-2;
+  /// Steps between two rest checks of the moving grains (>= 1).
+  std::int64_t check_steps = 100;
+  /// Consecutive rest checks passed before a grain is frozen (>= 1).
+  std::int32_t rest_checks = 4;
+};
+
 /// Time integration and safety settings.
 struct Integration {
   /// Time step [s]; 0 means `dt_fraction * t_c` with t_c the contact time.
@@ -91,6 +120,8 @@ struct Integration {
   bool contact_corrections = true;
   /// The adaptive time step; off by default.
   AdaptiveStep adaptive;
+  /// The active set; off by default.
+  ActiveSet active_set;
 };
 
 /// Everything that describes a scene except the grains themselves.

@@ -51,8 +51,23 @@ struct Field {
   std::function<std::vector<Field>()> children;  ///< for nested objects
 };
 
+/// `text` with control characters written as \n, \t or \xHH: a message that
+/// quotes a user's key or value stays on one line.
+std::string one_line(const std::string& text) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (u < 0x20 || u == 0x7f) out += std::string("\\x") + kHex[u >> 4] + kHex[u & 15];
+    else out += c;
+  }
+  return out;
+}
+
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw ConfigError("config: " + path + ": " + what);
+  throw ConfigError(one_line("config: " + path + ": " + what));
 }
 
 double read_number(const json& v, const std::string& path) {
@@ -250,20 +265,45 @@ std::vector<Field> config_fields(Config& c) {
                            "overlap / smallest radius taken as a blow-up", 0, kInf, true),
                     boolean("contact_corrections", c.integration.contact_corrections,
                             "C_n calibrated to dt and start/end events of sphere contacts (off: plain Verlet)"),
-                    section("adaptive", "adaptive time step: the base dt while any grain moves faster than "
+                    section("adaptive", "adaptive time step: the base dt while any contact closes faster than "
                                         "quiet_speed, growing in quiet phases (off: full dynamics; docs/physics.md)",
                             [&c] {
                               auto& a = c.integration.adaptive;
                               return std::vector<Field>{
                                   boolean("enabled", a.enabled, "adapt dt to the state (off: every step the base dt)"),
                                   number("quiet_speed", a.quiet_speed,
-                                         "largest |v| + r|omega| of a quiet step [m/s]; faster: back to the base dt", 0,
+                                         "largest closing speed of a touching contact in a quiet step [m/s]; faster: back to the base dt", 0,
                                          kInf),
                                   number("growth", a.growth, "factor of each growth of dt (> 1)", 1, kInf, true),
                                   integer("level_steps", a.level_steps, "steps between two growths of dt", 1,
                                           1'000'000'000),
                                   number("limit_fraction", a.limit_fraction,
                                          "largest dt / the multi-contact stability limit", 0, 1, true),
+                              };
+                            }),
+                    section("active_set", "active set: grains at rest are frozen (not integrated, their mutual "
+                                          "contacts not evaluated) until a load or a contact event wakes them; "
+                                          "sphere scenes only (off: full dynamics; docs/physics.md)",
+                            [&c] {
+                              auto& a = c.integration.active_set;
+                              return std::vector<Field>{
+                                  boolean("enabled", a.enabled, "freeze grains at rest (off: every grain every step)"),
+                                  number("rest_distance", a.rest_distance,
+                                         "largest drift / R over check_steps x rest_checks steps of a grain at rest",
+                                         0, kInf),
+                                  number("rest_speed", a.rest_speed,
+                                         "largest |v| and R|omega| of a grain at rest [m/s]", 0, kInf),
+                                  number("rest_force", a.rest_force,
+                                         "largest |F_net| / (m g) (and |tau_net| / (m g R)) of a grain at rest", 0,
+                                         kInf),
+                                  number("wake_force", a.wake_force,
+                                         "|F_net| / (m g) (or |tau_net| / (m g R)) that wakes a frozen grain "
+                                         "(>= rest_force)",
+                                         0, kInf),
+                                  integer("check_steps", a.check_steps, "steps between two rest checks", 1,
+                                          1'000'000'000),
+                                  integer("rest_checks", a.rest_checks,
+                                          "rest checks passed in a row before a grain freezes", 1, 1'000'000),
                               };
                             }),
                 };

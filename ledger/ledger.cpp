@@ -57,6 +57,10 @@ void validate_checkpoint(const core::Checkpoint& cp) {
     if (g.carries(field.presence)) same(v.size(), field.name);
     else if (!v.empty()) throw Error(ErrorKind::Usage, "checkpoint: shape arrays must be all empty or all filled");
   });
+  if (!cp.activity.empty()) {
+    same(cp.activity.size(), "activity");
+    same(cp.rest_anchor.size(), "rest_anchor");
+  }
 }
 
 StepRecord fill_record(StepRecord rec, const core::Checkpoint& cp, std::int64_t k, const Hash128& parent_hash,

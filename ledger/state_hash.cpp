@@ -64,6 +64,11 @@ void for_each_field(const core::Checkpoint& cp, F&& f) {
   // Only a grown adaptive step has a base apart from dt; other states keep their hashes.
   if (cp.base_dt > 0.0) f("base_dt", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.base_dt); });
   f("next_id", 1, [&](ByteWriter& w, std::size_t) { w.put(cp.next_id); });
+  // Only runs with the active set carry it; other states keep their hashes.
+  if (!cp.activity.empty()) {
+    f("activity", cp.activity.size(), [&](ByteWriter& w, std::size_t k) { w.put(cp.activity[k]); });
+    f("rest_anchor", cp.rest_anchor.size(), [&](ByteWriter& w, std::size_t k) { w.put(cp.rest_anchor[k]); });
+  }
 }
 }  // namespace
 

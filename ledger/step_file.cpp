@@ -269,6 +269,11 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
         if (place_of(field).element == nullptr && g.carries(field.presence))
           h5::write_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n));
       });
+      // The active set's per-grain state, only in runs with one (docs/ledger-format.md).
+      if (!cp.activity.empty()) {
+        h5::write_array(r.get(), "activity", Type::I32, cp.activity.data(), {n});
+        h5::write_array(r.get(), "rest_anchor", Type::F64, cp.rest_anchor.data(), {n, 3});
+      }
       // The contact lists: a group each, with the key columns (ids (M, 2), or
       // id (W) and wall (W)) and the vector column (M, 3).
       core::for_each_restart_list(cp, [&](const core::RestartList& list, const auto& v, auto vector) {
@@ -419,6 +424,14 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
       if (place_of(field).element == nullptr && g.carries(field.presence))
         h5::read_array(r.get(), field.name, file_type<T>(), v.data(), restart_dims<T>(n), ro + "/" + field.name);
     });
+    if (h5::exists(r.get(), "activity")) {
+      cp.activity.resize(n);
+      h5::read_array(r.get(), "activity", Type::I32, cp.activity.data(), {n}, ro + "/activity");
+      for (const std::int32_t a : cp.activity)
+        if (a < core::kFrozen) throw h5::Failure(ro + "/activity", "entries must be >= -1");
+      cp.rest_anchor.resize(n);
+      h5::read_array(r.get(), "rest_anchor", Type::F64, cp.rest_anchor.data(), {n, 3}, ro + "/rest_anchor");
+    }
 
     core::for_each_restart_list(cp, [&](const core::RestartList& list, auto& v, auto vector) {
       using E = typename std::decay_t<decltype(v)>::value_type;

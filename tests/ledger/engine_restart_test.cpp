@@ -55,7 +55,7 @@ TEST(EngineRestart, CheckpointLayoutIsTheOneTheLedgerStores) {
   // canonical bytes in ledger/state_hash.cpp) before the new member is lost
   // on restart.
   EXPECT_EQ(sizeof(core::GrainState), 16 * sizeof(std::vector<double>));
-  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 4 * sizeof(std::vector<double>) + 5 * 8);
+  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 6 * sizeof(std::vector<double>) + 5 * 8);
   EXPECT_EQ(sizeof(core::PairSpring), 16 + sizeof(core::Vec3));
   EXPECT_EQ(sizeof(core::WallSpring), 16 + sizeof(core::Vec3));
 }
@@ -86,6 +86,34 @@ TEST(EngineRestart, GrownAdaptiveStepContinuesBitForBit) {
   EXPECT_EQ(restored.dt(), cp.dt);
   engine.step(700);
   restored.step(700);
+  EXPECT_EQ(first_difference(engine.checkpoint(), restored.checkpoint()), "");
+}
+
+TEST(EngineRestart, ActiveSetStateContinuesBitForBit) {
+  // The active set's state (which grains are frozen, their runs of rest
+  // checks and where those began) goes through the ledger: written, read and
+  // hashed, and the restored engine continues exactly.
+  TempDir tmp;
+  Scene s;
+  s.scene.integration.active_set.enabled = true;
+  core::Engine engine(s.scene, experiments::insertion_lattice(s.spec));
+  for (int c = 0; c < 300 && engine.frozen_count() < 10; ++c) engine.step(1000);
+  ASSERT_GE(engine.frozen_count(), 10u) << "want frozen grains in the state";
+  ASSERT_LT(engine.frozen_count(), engine.grains().size()) << "want moving grains too";
+  const auto cp = engine.checkpoint();
+  auto led = Ledger::create(tmp / "e.ledger", sample_config(), Provenance::current(1), cp, sample_record(0));
+  const auto back = led.read_state(0);
+  EXPECT_EQ(back.activity, cp.activity);
+  EXPECT_EQ(first_difference(cp, back), "");
+  EXPECT_EQ(state_hash(cp).hex(), state_hash(back).hex());
+  core::Checkpoint without = cp;
+  without.activity.clear();  // the same grains without the active set's state: a different state
+  without.rest_anchor.clear();
+  EXPECT_NE(state_hash(cp).hex(), state_hash(without).hex());
+  core::Engine restored(s.scene, back);
+  EXPECT_EQ(restored.frozen_count(), engine.frozen_count());
+  engine.step(2000);
+  restored.step(2000);
   EXPECT_EQ(first_difference(engine.checkpoint(), restored.checkpoint()), "");
 }
 

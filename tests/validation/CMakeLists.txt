@@ -15,6 +15,7 @@ jamlab_add_gtest(jamlab_validation_tests
   relaxation_test.cpp
   restitution_scope_test.cpp
   adaptive_step_test.cpp
+  active_set_test.cpp
 )
 
 # Fresh-process side of the determinism tests: prints the state hash.

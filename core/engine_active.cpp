@@ -1,0 +1,137 @@
+// The active set of Engine (Integration::active_set): which grains are
+// frozen, the rest check that freezes them and the wake pass that frees them.
+// Every decision reads one grain's own state and runs serially in storage
+// order, so the set is the same for any thread count and after a restart.
+#include <cmath>
+
+#include "core/engine.hpp"
+#include "core/force_kernel.hpp"
+
+namespace jamlab::core {
+
+std::size_t Engine::frozen_count() const {
+  std::size_t c = 0;
+  for (const std::int32_t a : activity_) c += a == kFrozen ? 1 : 0;
+  return c;
+}
+
+void Engine::start_active_set(const std::vector<std::int32_t>& from, const std::vector<Vec3>& anchors,
+                              bool settled) {
+  const std::size_t n = state_.size();
+  if (!scene_.integration.active_set.enabled) {
+    activity_.clear();
+    rest_anchor_.clear();
+    kernel_->frozen.clear();
+    return;
+  }
+  if (kernel_->shaped())
+    throw Error(ErrorKind::InvalidScene,
+                "integration.active_set: only sphere scenes can freeze grains (set active_set.enabled false)");
+  activity_.assign(n, 0);
+  if (from.size() == n) {
+    rest_anchor_ = anchors;
+    for (std::size_t k = 0; k < n; ++k) {
+      // A frozen grain is at rest exactly; one that is not starts moving.
+      const bool still = state_.velocity[k] == Vec3{} && state_.angular_velocity[k] == Vec3{};
+      activity_[k] = (from[k] == kFrozen && !still) || from[k] < kFrozen ? 0 : from[k];
+    }
+  } else {
+    // No history: every run of rest checks starts here, and in a settled
+    // state (a stored packing) a grain at rest now, by every measure but
+    // the drift it has no record of, freezes at once.
+    rest_anchor_ = state_.position;
+    for (std::size_t k = 0; k < n && settled; ++k) {
+      if (!at_rest(k, false)) continue;
+      activity_[k] = kFrozen;
+      state_.velocity[k] = Vec3{};
+      state_.angular_velocity[k] = Vec3{};
+    }
+  }
+  sync_frozen();
+}
+
+bool Engine::at_rest(std::size_t k, bool with_drift) const {
+  const ActiveSet& a = scene_.integration.active_set;
+  const GrainState& s = state_;
+  const auto& pl = kernel_->pairs;
+  if (pl.i_start.size() != s.size() + 1) return false;  // no pair index yet (a list build is due)
+  for (std::uint32_t e = pl.j_start[k]; e < pl.j_start[k + 1]; ++e)
+    if (pl.flags[pl.j_pair[e]] & kSliding) return false;
+  for (std::uint32_t p = pl.i_start[k]; p < pl.i_start[k + 1]; ++p)
+    if (pl.flags[p] & kSliding) return false;
+  const double r = s.radius[k];
+  const double w = a.rest_force * s.mass[k] * norm(effective_gravity(s.density[k]));
+  if (with_drift && norm(kernel_->min_image(s.position[k] - rest_anchor_[k])) > a.rest_distance * r) return false;
+  return norm(s.velocity[k]) <= a.rest_speed && r * norm(s.angular_velocity[k]) <= a.rest_speed &&
+         norm(s.force[k]) <= w && norm(s.torque[k]) <= w * r;
+}
+
+void Engine::sync_frozen() {
+  const std::size_t n = state_.size();
+  if (activity_.empty()) return;
+  auto& fz = kernel_->frozen;
+  fz.assign(n, 0);
+  kernel_->v_eval.resize(n);
+  kernel_->w_eval.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (activity_[k] != kFrozen) continue;
+    fz[k] = 1;
+    // The evaluation velocities are scratch the drift pass writes for moving
+    // grains only: a frozen grain's must be its (zero) velocities.
+    kernel_->v_eval[k] = Vec3{};
+    kernel_->w_eval[k] = Vec3{};
+  }
+  kernel_->mark_active_stale();
+}
+
+void Engine::wake(std::size_t k) {
+  activity_[k] = 0;
+  rest_anchor_[k] = state_.position[k];
+  kernel_->frozen[k] = 0;
+  kernel_->mark_active_stale();
+}
+
+bool Engine::wake_pass() {
+  const ActiveSet& a = scene_.integration.active_set;
+  const GrainState& s = state_;
+  bool woke = false;
+  for (const std::uint32_t k : kernel_->gathered()) {
+    if (activity_[k] != kFrozen) continue;
+    // A moving neighbour loads it, or a contact event gave it a velocity.
+    const double w = a.wake_force * s.mass[k] * norm(effective_gravity(s.density[k]));
+    const bool loaded = norm(s.force[k]) > w || norm(s.torque[k]) > w * s.radius[k];
+    const bool hit = !(s.velocity[k] == Vec3{}) || !(s.angular_velocity[k] == Vec3{});
+    if (loaded || hit) {
+      wake(k);
+      woke = true;
+    }
+  }
+  return woke;
+}
+
+void Engine::rest_check() {
+  const ActiveSet& a = scene_.integration.active_set;
+  GrainState& s = state_;
+  bool froze = false;
+  for (const std::uint32_t k : kernel_->moving()) {
+    if (!at_rest(k, true)) {
+      // The next run of rest checks measures the drift from here.
+      activity_[k] = 0;
+      rest_anchor_[k] = s.position[k];
+      continue;
+    }
+    if (++activity_[k] < a.rest_checks) continue;
+    // Frozen at rest exactly: its contacts with other frozen grains then
+    // evaluate to the same bits every step (ForceKernel::frozen).
+    activity_[k] = kFrozen;
+    s.velocity[k] = Vec3{};
+    s.angular_velocity[k] = Vec3{};
+    kernel_->frozen[k] = 1;
+    kernel_->v_eval[k] = Vec3{};
+    kernel_->w_eval[k] = Vec3{};
+    froze = true;
+  }
+  if (froze) kernel_->mark_active_stale();
+}
+
+}  // namespace jamlab::core

@@ -1,0 +1,277 @@
+/// \file active_set_test.cpp
+/// The active set (Integration::active_set, docs/physics.md "The active
+/// set"): grains at rest freeze, a load or a contact event wakes them, a
+/// removal wakes its neighbours; the outcome is that of full dynamics to
+/// within the stated tolerances; restart and a second thread give the same
+/// bits. And where it fails by construction: motion slower than its rest
+/// drift is stopped.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "core/engine.hpp"
+#include "validation_support.hpp"
+
+namespace jamlab::validation {
+namespace {
+
+/// Equilibrium overlap of a contact carrying `weights` grain weights: w m g / k_n.
+double overlap_of(double weights) { return weights * sphere_mass() * kG / kStiffness; }
+
+/// Lateral squeeze of the layer's neighbours [m] (they touch with a small force).
+constexpr double kSqueeze = 1e-6;
+/// Spacing of the layer's lattice [m].
+constexpr double kSpacing = 2.0 * kRadius - kSqueeze;
+
+/// A square layer of side × side spheres at rest on the floor in an x–y
+/// periodic box of its size.
+std::vector<GrainSpec> resting_layer(int side) {
+  std::vector<GrainSpec> g;
+  for (int a = 0; a < side; ++a)
+    for (int b = 0; b < side; ++b) {
+      GrainSpec s;
+      s.position = {kSpacing * a, kSpacing * b, kRadius - overlap_of(1.0)};
+      g.push_back(s);
+    }
+  return g;
+}
+
+/// A grain at rest `gap` above the hollow of four grains near the layer's middle.
+GrainSpec above_hollow(int side, double gap) {
+  GrainSpec d;
+  const double c = kSpacing * (side / 2 - 0.5);
+  d.position = {c, c, kRadius + std::sqrt(2.0) * kRadius + gap};
+  return d;
+}
+
+/// Floor and x–y periodic box of `side` spacings; the active set on or off.
+Scene layer_scene(bool active, int threads, int side) {
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.5;
+  sc.walls = {Wall::floor(0.0)};
+  sc.periodic = {true, true, -0.5 * kSpacing, (side - 0.5) * kSpacing, -0.5 * kSpacing, (side - 0.5) * kSpacing};
+  sc.threads = threads;
+  sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
+  sc.integration.active_set.enabled = active;
+  return sc;
+}
+
+/// Step until every grain is frozen or `limit` steps; returns the steps taken.
+std::int64_t step_until_frozen(Engine& e, std::int64_t limit) {
+  std::int64_t taken = 0;
+  while (taken < limit && e.frozen_count() < e.grains().size()) {
+    e.step(100);
+    taken += 100;
+  }
+  return taken;
+}
+
+void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& b) {
+  ASSERT_EQ(a.grains.size(), b.grains.size());
+  for (std::size_t k = 0; k < a.grains.size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(&a.grains.position[k], &b.grains.position[k], sizeof(Vec3))) << "grain " << k;
+    EXPECT_EQ(0, std::memcmp(&a.grains.velocity[k], &b.grains.velocity[k], sizeof(Vec3))) << "grain " << k;
+    EXPECT_EQ(0, std::memcmp(&a.grains.angular_velocity[k], &b.grains.angular_velocity[k], sizeof(Vec3)));
+    EXPECT_EQ(0, std::memcmp(&a.grains.force[k], &b.grains.force[k], sizeof(Vec3))) << "grain " << k;
+    EXPECT_EQ(0, std::memcmp(&a.grains.torque[k], &b.grains.torque[k], sizeof(Vec3))) << "grain " << k;
+  }
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.activity, b.activity);
+  ASSERT_EQ(a.rest_anchor.size(), b.rest_anchor.size());
+  for (std::size_t k = 0; k < a.rest_anchor.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(&a.rest_anchor[k], &b.rest_anchor[k], sizeof(Vec3))) << "anchor " << k;
+  EXPECT_EQ(a.pair_springs, b.pair_springs);
+  EXPECT_EQ(a.wall_springs, b.wall_springs);
+}
+
+}  // namespace
+
+TEST(ActiveSet, EveryGrainOfALayerAtRestFreezesAndStaysPut) {
+  const int side = 6;
+  Engine e(layer_scene(true, 1, side), resting_layer(side));
+  EXPECT_EQ(e.frozen_count(), 0u);  // a fresh state: every grain moves
+  const auto& a = e.scene().integration.active_set;
+  // At rest from the start, each grain passes rest_checks checks in a row:
+  // frozen after rest_checks × check_steps steps, plus the layer's first
+  // settling into its squeeze.
+  const std::int64_t steps = step_until_frozen(e, 20 * a.rest_checks * a.check_steps);
+  EXPECT_EQ(e.frozen_count(), e.grains().size());
+  EXPECT_LE(steps, 4 * a.rest_checks * a.check_steps);
+  // The first step after freezing evaluates the contacts at rest; from then on
+  // every pair between frozen grains is skipped.
+  e.step(1);
+  const core::Checkpoint before = e.checkpoint();
+  e.step(1000);
+  // Frozen: not integrated, so not moved, and the forces evaluated at rest
+  // (every pair between frozen grains skipped after one evaluation) repeat.
+  for (std::size_t k = 0; k < e.grains().size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(&before.grains.position[k], &e.grains().position[k], sizeof(Vec3)));
+    EXPECT_EQ(0, std::memcmp(&before.grains.force[k], &e.grains().force[k], sizeof(Vec3)));
+  }
+  // Each grain's weight on the floor: its resting overlap m g / k_n.
+  for (std::size_t k = 0; k < e.grains().size(); ++k)
+    EXPECT_NEAR(e.grains().position[k].z, kRadius - overlap_of(1.0), 1e-3 * overlap_of(1.0));
+  EXPECT_TRUE(e.stability().passed);
+}
+
+TEST(ActiveSet, DroppedGrainWakesTheGrainsUnderItAndSettlesAsInFullDynamics) {
+  const int side = 6;
+  Engine active(layer_scene(true, 1, side), resting_layer(side));
+  step_until_frozen(active, 20000);
+  ASSERT_EQ(active.frozen_count(), active.grains().size());
+  Engine full(layer_scene(false, 1, side), resting_layer(side));
+  full.step(active.step_count());
+  active.add_grain(above_hollow(side, 0.002));
+  full.add_grain(above_hollow(side, 0.002));
+  // Free fall of 2 mm: sqrt(2 h / g) = 20 ms, then the landing and settling.
+  std::size_t fewest_frozen = active.grains().size();
+  for (int c = 0; c < 100; ++c) {
+    active.step(200);
+    full.step(200);
+    fewest_frozen = std::min(fewest_frozen, active.frozen_count());
+  }
+  // The four grains of the hollow took the impact: they woke.
+  EXPECT_LE(fewest_frozen, active.grains().size() - 5);
+  const std::size_t dropped = active.grains().size() - 1;
+  // Resting in the hollow: its centre sqrt(2) R above theirs, less the
+  // overlaps (each of the four carries a quarter of its weight along a
+  // 45° normal), which full dynamics reproduces within the elastic response.
+  const Vec3 xa = active.grains().position[dropped], xf = full.grains().position[dropped];
+  EXPECT_NEAR(xa.z, kRadius + std::sqrt(2.0) * kRadius, 2e-3 * kRadius);
+  EXPECT_LT(core::norm(xa - xf), 1e-4 * kRadius) << "active " << xa.z << " full " << xf.z;
+  // And at rest again, frozen.
+  step_until_frozen(active, 20000);
+  EXPECT_EQ(active.frozen_count(), active.grains().size());
+  EXPECT_TRUE(active.stability().passed);
+}
+
+TEST(ActiveSet, RemovingTheBottomGrainOfAColumnWakesTheGrainsAboveIt) {
+  // Three spheres stacked on the floor, no walls but the floor: the bottom one
+  // is removed, the middle one (its neighbour) wakes at once, the top one when
+  // its support falls away; both land stacked on the floor.
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.5;
+  sc.walls = {Wall::floor(0.0)};
+  sc.threads = 1;
+  sc.integration.active_set.enabled = true;
+  std::vector<GrainSpec> g(3);
+  g[0].position = {0, 0, kRadius - overlap_of(3.0)};
+  g[1].position = {0, 0, g[0].position.z + 2 * kRadius - overlap_of(2.0)};
+  g[2].position = {0, 0, g[1].position.z + 2 * kRadius - overlap_of(1.0)};
+  Engine e(sc, g);
+  step_until_frozen(e, 20000);
+  ASSERT_EQ(e.frozen_count(), 3u);
+  e.remove_grain(0);
+  EXPECT_EQ(e.frozen_count(), 1u);  // the middle grain touched the removed one
+  // A fall of 2R - δ: about 45 ms; then the landing settles.
+  e.step(40000);
+  const double z_mid = kRadius - overlap_of(2.0);
+  const double z_top = z_mid + 2 * kRadius - overlap_of(1.0);
+  EXPECT_NEAR(e.grains().position[0].z, z_mid, 1e-2 * overlap_of(1.0));
+  EXPECT_NEAR(e.grains().position[1].z, z_top, 1e-2 * overlap_of(1.0));
+  EXPECT_EQ(e.frozen_count(), 2u);
+}
+
+TEST(ActiveSet, RestartIsBitExactAcrossFreezingAndWaking) {
+  const int side = 4;
+  const Scene sc = layer_scene(true, 1, side);
+  std::vector<GrainSpec> grains = resting_layer(side);
+  grains.push_back(above_hollow(side, 0.002));
+  Engine whole(sc, grains);
+  whole.step(12000);
+  // Splits while the layer freezes, during the fall onto a frozen layer,
+  // around the landing and while it settles and freezes again.
+  for (const int split : {250, 777, 2500, 3333, 6001, 9000}) {
+    Engine first(sc, grains);
+    first.step(split);
+    Engine second(sc, first.checkpoint());
+    second.step(12000 - split);
+    SCOPED_TRACE("split at step " + std::to_string(split));
+    expect_same_bits(whole.checkpoint(), second.checkpoint());
+  }
+  EXPECT_EQ(whole.frozen_count(), whole.grains().size());
+}
+
+TEST(ActiveSet, TwoThreadsGiveTheSameBits) {
+  const int side = 4;
+  std::vector<GrainSpec> grains = resting_layer(side);
+  grains.push_back(above_hollow(side, 0.002));
+  Engine one(layer_scene(true, 1, side), grains);
+  Engine two(layer_scene(true, 2, side), grains);
+  one.step(12000);
+  two.step(12000);
+  expect_same_bits(one.checkpoint(), two.checkpoint());
+}
+
+TEST(ActiveSet, WithTheAdaptiveStepRestartAndThreadsGiveTheSameBits) {
+  const int side = 4;
+  std::vector<GrainSpec> grains = resting_layer(side);
+  grains.push_back(above_hollow(side, 0.002));
+  Scene sc = layer_scene(true, 1, side);
+  sc.integration.adaptive.enabled = true;
+  sc.integration.adaptive.level_steps = 50;
+  Engine whole(sc, grains);
+  whole.step(9000);
+  Engine first(sc, grains);
+  first.step(4321);
+  Engine second(sc, first.checkpoint());
+  second.step(9000 - 4321);
+  expect_same_bits(whole.checkpoint(), second.checkpoint());
+  sc.threads = 2;
+  Engine two(sc, grains);
+  two.step(9000);
+  expect_same_bits(whole.checkpoint(), two.checkpoint());
+  EXPECT_GT(whole.dt(), whole.base_dt());
+}
+
+TEST(ActiveSet, ThresholdsOutOfRangeAreRejected) {
+  Scene sc = layer_scene(true, 1, 2);
+  sc.integration.active_set.wake_force = 0.5 * sc.integration.active_set.rest_force;
+  EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
+  sc = layer_scene(true, 1, 2);
+  sc.integration.active_set.check_steps = 0;
+  EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
+  sc = layer_scene(true, 1, 2);
+  std::vector<GrainSpec> g = resting_layer(2);
+  g[0].semi_axes = {kRadius, kRadius, 0.7 * kRadius};  // an ellipsoid
+  EXPECT_THROW(Engine(sc, g), core::Error);
+}
+
+TEST(ActiveSet, MotionSlowerThanTheRestDriftIsStopped) {
+  // Where the active set fails by construction: a grain that moves by less
+  // than rest_distance R over rest_checks × check_steps steps while balanced
+  // is frozen and stops, where full dynamics lets it go on. Here a lone
+  // sphere sliding on a frictionless floor at a tenth of that drift rate.
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.0;
+  sc.walls = {Wall::floor(0.0)};
+  sc.threads = 1;
+  sc.integration.active_set.enabled = true;
+  Engine probe(sc, {GrainSpec{}});
+  const auto& a = sc.integration.active_set;
+  const double period = static_cast<double>(a.rest_checks * a.check_steps) * probe.base_dt();
+  const double speed = 0.1 * a.rest_distance * kRadius / period;
+  GrainSpec s;
+  s.position = {0, 0, kRadius - overlap_of(1.0)};
+  s.velocity = {speed, 0, 0};
+  Engine active(sc, {s});
+  sc.integration.active_set.enabled = false;
+  Engine full(sc, {s});
+  const std::int64_t n = 20 * a.rest_checks * a.check_steps;
+  active.step(n);
+  full.step(n);
+  EXPECT_EQ(active.frozen_count(), 1u);
+  // Full dynamics: it slides on, x = v t. Frozen: it stopped within the
+  // first few rest periods, so it lags by most of that.
+  const double t = static_cast<double>(n) * full.base_dt();
+  EXPECT_NEAR(full.grains().position[0].x, speed * t, 1e-3 * speed * t);
+  EXPECT_LT(active.grains().position[0].x, 0.5 * speed * t);
+}
+
+}  // namespace jamlab::validation
