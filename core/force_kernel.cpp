@@ -149,14 +149,13 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   } else if (!any_shaped_ && (!par || omp_get_max_threads() == 1)) {
     worst = sphere_scatter(s, pred, dt, update);
   } else {
-    std::int64_t touching = 0;  // an integer sum: exact in any order
-    const double pair_worst = any_shaped_ ? shaped_pairs(s, pred, dt, update, par, touching)
-                                          : sphere_pairs(s, pred, dt, update, par, touching);
-    // Fewer than 40% of the listed pairs touching: skip open pairs in the gather.
-    const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(pairs.size());
-    const double grain_worst = any_shaped_ ? shaped_gather(s, pred, dt, update, par)
-                                           : sphere_gather(s, pred, dt, update, par, sparse);
-    worst = std::max(pair_worst, grain_worst);
+    if (any_shaped_) {
+      std::int64_t touching = 0;  // an integer sum: exact in any order
+      const double pair_worst = shaped_pairs(s, pred, dt, update, par, touching);
+      worst = std::max(pair_worst, shaped_gather(s, pred, dt, update, par));
+    } else {
+      worst = sphere_passes(s, pred, dt, update, par);
+    }
   }
   // A pure evaluation rewrites the flags of settled pairs: they settle again.
   if (active_set() && !update) active_stale_ = true;

@@ -350,12 +350,11 @@ class ForceKernel {
   /// Spheres on one thread: body forces, then each pair added to its grains
   /// as it is evaluated (ascending pair index, the gather's order), then the walls.
   double sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update);
-  /// Pass 1 for spheres: every pair into its own slots; `touching` counts the touching pairs.
-  double sphere_pairs(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
-                      std::int64_t& touching);
-  /// Pass 2 for spheres: each grain sums body force, its pairs in ascending
-  /// pair index (open ones skipped when `sparse`) and its walls.
-  double sphere_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par, bool sparse);
+  /// Spheres on any thread count: pass 1, every pair into its own slots,
+  /// then pass 2, each grain sums body force, its pairs in ascending pair
+  /// index (open ones skipped while fewer than 40 % of the pairs touch) and
+  /// its walls; both passes in one parallel region.
+  double sphere_passes(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par);
   /// Pass 1 with non-spherical grains: narrow phase for pairs with a shaped member, the sphere kernel otherwise.
   double shaped_pairs(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
                       std::int64_t& touching);
@@ -403,6 +402,13 @@ class ForceKernel {
   // of `frozen`, a list build or a pair settling.
   std::vector<std::uint32_t> moving_, gathered_, live_pairs_;
   std::vector<std::uint8_t> needs_gather_;
+  /// One thread's results in sphere_passes, on its own cache line.
+  struct alignas(64) ThreadPartial {
+    double pair_worst = 0;
+    double grain_worst = 0;
+    std::int64_t touching = 0;
+  };
+  std::vector<ThreadPartial> thread_partials_;
   bool active_stale_ = true;
   // Scratch, reused between builds (no allocation in steady state).
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;

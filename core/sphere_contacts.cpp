@@ -145,47 +145,59 @@ double ForceKernel::sphere_scatter(GrainState& s, const VelocityPredictor& pred,
   return worst;
 }
 
-double ForceKernel::sphere_pairs(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
-                                 std::int64_t& touching_out) {
-  const std::size_t np = pairs.size();
-  double worst = 0.0;
-  std::int64_t touching = 0;
+double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par) {
+  const std::size_t np = pairs.size(), n = s.size();
+  const Vec3* const ve = pred.v_eval;
+  const Vec3* const we = pred.w_eval;
+  Vec3* const force = s.force.data();
+  Vec3* const torque = s.torque.data();
+  const int nt = par ? omp_get_max_threads() : 1;
+  if (thread_partials_.size() < static_cast<std::size_t>(nt)) thread_partials_.resize(static_cast<std::size_t>(nt));
+  ThreadPartial* const part = thread_partials_.data();
+  int team = 1;
+  // One parallel region for both passes (each region start wakes the
+  // threads). Each thread keeps its own maximum and count; maxima and
+  // integer sums are exact in any order, so the combined values, and the
+  // sparse choice every thread makes from them, are the same for any
+  // thread count.
 #pragma omp parallel if (par)
   {
-    const SpherePairView v = sphere_pair_view(s, pred.v_eval, pred.w_eval, pred.im, dt, update);
-#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching)
+    const int t = omp_get_thread_num();
+    if (t == 0) team = omp_get_num_threads();
+    const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
+    double worst = 0.0;
+    std::int64_t touching = 0;
+#pragma omp for schedule(static) nowait
     for (std::size_t p = 0; p < np; ++p) {
       double delta = 0.0;
       if (!sphere_pair<false>(v, p, delta)) continue;
       ++touching;
       worst = std::max(worst, delta);
     }
-  }
-  touching_out = touching;
-  return worst;
-}
-
-double ForceKernel::sphere_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
-                                  bool sparse) {
-  const std::size_t n = s.size();
-  const Vec3* const ve = pred.v_eval;
-  const Vec3* const we = pred.w_eval;
-  Vec3* const force = s.force.data();
-  Vec3* const torque = s.torque.data();
-  double worst = 0.0;
-#pragma omp parallel if (par)
-  {
-    const SphereGrainView v = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
-#pragma omp for schedule(static) reduction(max : worst)
+    part[t].pair_worst = worst;
+    part[t].touching = touching;
+    // Every pair's slots are written before any grain sums them.
+#pragma omp barrier
+    std::int64_t all_touching = 0;
+    for (int u = 0; u < omp_get_num_threads(); ++u) all_touching += part[u].touching;
+    // Fewer than 40% of the listed pairs touching: skip open pairs in the gather.
+    const bool sparse = 10 * all_touching < 4 * static_cast<std::int64_t>(np);
+    const SphereGrainView g = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
+    double grain_worst = 0.0;
+#pragma omp for schedule(static) nowait
     for (std::size_t k = 0; k < n; ++k) {
       const Vec3 vk = ve[k], wk = we[k];
-      GrainSum g = sphere_body_forces(v, k, vk, wk);
-      g = sparse ? sphere_pair_sums<true>(pairs, k, v.radius[k], g) : sphere_pair_sums<false>(pairs, k, v.radius[k], g);
-      force[k] = g.f;
-      torque[k] = g.tq;
-      worst = std::max(worst, sphere_wall_forces(v, k));
+      GrainSum sum = sphere_body_forces(g, k, vk, wk);
+      sum = sparse ? sphere_pair_sums<true>(pairs, k, g.radius[k], sum)
+                   : sphere_pair_sums<false>(pairs, k, g.radius[k], sum);
+      force[k] = sum.f;
+      torque[k] = sum.tq;
+      grain_worst = std::max(grain_worst, sphere_wall_forces(g, k));
     }
+    part[t].grain_worst = grain_worst;
   }
+  double worst = 0.0;
+  for (int u = 0; u < team; ++u) worst = std::max({worst, part[u].pair_worst, part[u].grain_worst});
   return worst;
 }
 
