@@ -140,6 +140,8 @@ class Engine {
   // The active set (engine_active.cpp).
   void start_active_set(const std::vector<std::int32_t>& from, const std::vector<Vec3>& anchors, bool settled);
   bool at_rest(std::size_t k, bool with_drift) const;
+  bool held_frozen(std::size_t k, std::int32_t z) const;
+  std::int32_t touching_contacts(std::size_t k) const;
   void sync_frozen();
   bool wake_pass();
   void rest_check();

@@ -91,15 +91,42 @@ void Engine::wake(std::size_t k) {
   kernel_->mark_active_stale();
 }
 
-bool Engine::wake_pass() {
+std::int32_t Engine::touching_contacts(std::size_t k) const {
+  const auto& pl = kernel_->pairs;
+  const auto& wc = kernel_->walls;
+  std::int32_t z = 0;
+  if (pl.i_start.size() == state_.size() + 1) {
+    for (std::uint32_t e = pl.j_start[k]; e < pl.j_start[k + 1]; ++e) z += pl.flags[pl.j_pair[e]] & kTouching ? 1 : 0;
+    for (std::uint32_t p = pl.i_start[k]; p < pl.i_start[k + 1]; ++p) z += pl.flags[p] & kTouching ? 1 : 0;
+  }
+  for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+    const std::size_t slot = w * state_.size() + k;
+    if (slot < wc.flags.size()) z += wc.flags[slot] & kTouching ? 1 : 0;
+  }
+  return z;
+}
+
+bool Engine::held_frozen(std::size_t k, std::int32_t z) const {
+  if (!frozen(k) || z < 1) return false;
   const ActiveSet& a = scene_.integration.active_set;
+  const GrainState& s = state_;
+  const double r = s.radius[k];
+  const double w = a.wake_force * s.mass[k] * norm(effective_gravity(s.density[k]));
+  const double kn = scene_.law.kn, kt = scene_.law.kt_over_kn * scene_.law.kn;
+  const double f = norm(s.force[k]), tq = norm(s.torque[k]);
+  // The displacement the unbalance implies on z springs, against the rest
+  // drift; and an absolute bound for a grain losing its support.
+  const double reach = a.rest_distance * r * static_cast<double>(z);
+  return f <= reach * kn && tq <= reach * kt * r && f <= w && tq <= w * r;
+}
+
+bool Engine::wake_pass() {
   const GrainState& s = state_;
   bool woke = false;
   for (const std::uint32_t k : kernel_->gathered()) {
     if (activity_[k] != kFrozen) continue;
     // A moving neighbour loads it, or a contact event gave it a velocity.
-    const double w = a.wake_force * s.mass[k] * norm(effective_gravity(s.density[k]));
-    const bool loaded = norm(s.force[k]) > w || norm(s.torque[k]) > w * s.radius[k];
+    const bool loaded = !held_frozen(k, touching_contacts(k));
     const bool hit = !(s.velocity[k] == Vec3{}) || !(s.angular_velocity[k] == Vec3{});
     if (loaded || hit) {
       wake(k);

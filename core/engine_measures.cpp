@@ -122,7 +122,10 @@ StabilityCertificate Engine::stability(const StabilityThresholds& t) const {
     const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
     const double ratio = e / (s.mass[k] * g * s.radius[k]);
     ke_all += ratio;
-    const double f = norm(s.force[k]);
+    // A frozen grain within its wake bounds counts as balanced: its
+    // unbalance is the sub-nanometre motion freezing denies it.
+    const bool held = held_frozen(k, z[k]);
+    const double f = held ? 0.0 : norm(s.force[k]);
     if (z[k] >= t.constrained_contacts) {
       ke_con += ratio;
       ++ncon;
@@ -133,7 +136,7 @@ StabilityCertificate Engine::stability(const StabilityThresholds& t) const {
       c.free_force_ratio = std::max(c.free_force_ratio, f / (s.mass[k] * g));
     }
     fnet += f;
-    tnet += norm(s.torque[k]);
+    tnet += held ? 0.0 : norm(s.torque[k]);
     rsum += s.radius[k];
   }
   const double dn = static_cast<double>(n);

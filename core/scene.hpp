@@ -86,11 +86,15 @@ struct ActiveSet {
   /// its contacts slides. Unbalanced by 2e-3 m g, a grain held by contacts
   /// of stiffness k_n is 3e-10 m from its balance: what freezing it misses.
   double rest_force = 2e-3;
-  /// A frozen grain wakes when |F_net| or |τ_net| / R exceeds this × m g:
-  /// the certificate's max_force_ratio, so no frozen grain fails it, and
-  /// five times rest_force, so the ringing of a settling packing does not
-  /// wake what it froze.
-  double wake_force = 1e-2;
+  /// A frozen grain wakes when the displacement its unbalance implies,
+  /// |F_net| / (z k_n) or |τ_net| / (z k_t R) with z its touching contacts,
+  /// exceeds rest_distance R (so freezing it denies it no more motion than
+  /// the rest check allows), or when |F_net| or |τ_net| / R exceeds this ×
+  /// m g (a grain losing its support, whatever the stiffness). While
+  /// frozen and within the displacement bound its unbalance is the motion
+  /// freezing denies it, and the certificate counts it as balanced
+  /// (Engine::held_frozen).
+  double wake_force = 0.1;
   /// Steps between two rest checks of the moving grains (>= 1).
   std::int64_t check_steps = 100;
   /// Consecutive rest checks passed before a grain is frozen (>= 1).

@@ -298,7 +298,8 @@ std::vector<Field> config_fields(Config& c) {
                                          kInf),
                                   number("wake_force", a.wake_force,
                                          "|F_net| / (m g) (or |tau_net| / (m g R)) that wakes a frozen grain "
-                                         "(>= rest_force)",
+                                         "(>= rest_force); it also wakes when |F_net| / (z k_n) exceeds "
+                                         "rest_distance R",
                                          0, kInf),
                                   integer("check_steps", a.check_steps, "steps between two rest checks", 1,
                                           1'000'000'000),

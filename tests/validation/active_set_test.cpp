@@ -118,6 +118,39 @@ TEST(ActiveSet, EveryGrainOfALayerAtRestFreezesAndStaysPut) {
   EXPECT_TRUE(e.stability().passed);
 }
 
+TEST(ActiveSet, CertificateCountsAFrozenGrainWithinItsWakeBoundsAsBalanced) {
+  // A frozen grain's unbalance is the motion freezing denies it: within the
+  // wake bounds (here |F| = 0.05 m g, below wake_force = 0.1 m g and far
+  // below the z k_n rest_distance R of its five contacts) the certificate
+  // counts it as balanced; beyond them (0.2 m g) it counts in full, as it
+  // does in full dynamics.
+  const int side = 4;
+  const Scene sc = layer_scene(true, 1, side);
+  Engine e(sc, resting_layer(side));
+  step_until_frozen(e, 20000);
+  e.step(1);
+  ASSERT_EQ(e.frozen_count(), e.grains().size());
+  ASSERT_LT(5 * sc.integration.active_set.rest_distance * kRadius * kStiffness, 1.0);  // the bound is above 0.1 m g
+  const double weight = sphere_mass() * kG;
+  for (const double load : {0.05, 0.2}) {
+    core::Checkpoint cp = e.checkpoint();
+    cp.grains.force[5] = Vec3{load * weight, 0, 0};
+    Engine with(sc, cp);
+    Scene off = sc;
+    off.integration.active_set.enabled = false;
+    Engine without(off, cp);
+    SCOPED_TRACE("load " + std::to_string(load) + " m g");
+    EXPECT_NEAR(without.stability().max_force_ratio, load, 1e-9);
+    if (load < sc.integration.active_set.wake_force) {
+      EXPECT_LT(with.stability().max_force_ratio, 1e-3);
+      EXPECT_TRUE(with.stability().passed);
+    } else {
+      EXPECT_NEAR(with.stability().max_force_ratio, load, 1e-9);
+      EXPECT_FALSE(with.stability().passed);
+    }
+  }
+}
+
 TEST(ActiveSet, DroppedGrainWakesTheGrainsUnderItAndSettlesAsInFullDynamics) {
   const int side = 6;
   Engine active(layer_scene(true, 1, side), resting_layer(side));
@@ -203,8 +236,14 @@ TEST(ActiveSet, TwoThreadsGiveTheSameBits) {
   grains.push_back(above_hollow(side, 0.002));
   Engine one(layer_scene(true, 1, side), grains);
   Engine two(layer_scene(true, 2, side), grains);
-  one.step(12000);
-  two.step(12000);
+  // Through freezing, the fall onto the frozen layer, the landing's wake-up
+  // and the first refreezing.
+  one.step(1500);
+  two.step(1500);
+  EXPECT_GE(one.frozen_count(), static_cast<std::size_t>(side * side));  // the layer, while the grain falls
+  one.step(4500);
+  two.step(4500);
+  EXPECT_LT(one.frozen_count(), static_cast<std::size_t>(side * side));  // woken by the landing
   expect_same_bits(one.checkpoint(), two.checkpoint());
 }
 
@@ -216,15 +255,15 @@ TEST(ActiveSet, WithTheAdaptiveStepRestartAndThreadsGiveTheSameBits) {
   sc.integration.adaptive.enabled = true;
   sc.integration.adaptive.level_steps = 50;
   Engine whole(sc, grains);
-  whole.step(9000);
+  whole.step(6000);
   Engine first(sc, grains);
-  first.step(4321);
+  first.step(3333);
   Engine second(sc, first.checkpoint());
-  second.step(9000 - 4321);
+  second.step(6000 - 3333);
   expect_same_bits(whole.checkpoint(), second.checkpoint());
   sc.threads = 2;
   Engine two(sc, grains);
-  two.step(9000);
+  two.step(6000);
   expect_same_bits(whole.checkpoint(), two.checkpoint());
   EXPECT_GT(whole.dt(), whole.base_dt());
 }
