@@ -12,39 +12,14 @@
 #include <vector>
 
 #include "core/engine.hpp"
+#include "layer_support.hpp"
 #include "validation_support.hpp"
 
 namespace jamlab::validation {
 namespace {
 
 /// Equilibrium overlap of a contact carrying `weights` grain weights: w m g / k_n.
-double overlap_of(double weights) { return weights * sphere_mass() * kG / kStiffness; }
-
-/// Lateral squeeze of the layer's neighbours [m] (they touch with a small force).
-constexpr double kSqueeze = 1e-6;
-/// Spacing of the layer's lattice [m].
-constexpr double kSpacing = 2.0 * kRadius - kSqueeze;
-
-/// A square layer of side × side spheres at rest on the floor in an x–y
-/// periodic box of its size.
-std::vector<GrainSpec> resting_layer(int side) {
-  std::vector<GrainSpec> g;
-  for (int a = 0; a < side; ++a)
-    for (int b = 0; b < side; ++b) {
-      GrainSpec s;
-      s.position = {kSpacing * a, kSpacing * b, kRadius - overlap_of(1.0)};
-      g.push_back(s);
-    }
-  return g;
-}
-
-/// A grain at rest `gap` above the hollow of four grains near the layer's middle.
-GrainSpec above_hollow(int side, double gap) {
-  GrainSpec d;
-  const double c = kSpacing * (side / 2 - 0.5);
-  d.position = {c, c, kRadius + std::sqrt(2.0) * kRadius + gap};
-  return d;
-}
+double overlap_of(double weights) { return weights * rest_overlap(); }
 
 /// Floor and x–y periodic box of `side` spacings; the active set on or off.
 Scene layer_scene(bool active, int threads, int side) {
@@ -52,7 +27,7 @@ Scene layer_scene(bool active, int threads, int side) {
   sc.law.kn = kStiffness;
   sc.law.friction = 0.5;
   sc.walls = {Wall::floor(0.0)};
-  sc.periodic = {true, true, -0.5 * kSpacing, (side - 0.5) * kSpacing, -0.5 * kSpacing, (side - 0.5) * kSpacing};
+  sc.periodic = layer_periodicity(side);
   sc.threads = threads;
   sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
   sc.integration.active_set.enabled = active;
@@ -67,25 +42,6 @@ std::int64_t step_until_frozen(Engine& e, std::int64_t limit) {
     taken += 100;
   }
   return taken;
-}
-
-void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& b) {
-  ASSERT_EQ(a.grains.size(), b.grains.size());
-  for (std::size_t k = 0; k < a.grains.size(); ++k) {
-    EXPECT_EQ(0, std::memcmp(&a.grains.position[k], &b.grains.position[k], sizeof(Vec3))) << "grain " << k;
-    EXPECT_EQ(0, std::memcmp(&a.grains.velocity[k], &b.grains.velocity[k], sizeof(Vec3))) << "grain " << k;
-    EXPECT_EQ(0, std::memcmp(&a.grains.angular_velocity[k], &b.grains.angular_velocity[k], sizeof(Vec3)));
-    EXPECT_EQ(0, std::memcmp(&a.grains.force[k], &b.grains.force[k], sizeof(Vec3))) << "grain " << k;
-    EXPECT_EQ(0, std::memcmp(&a.grains.torque[k], &b.grains.torque[k], sizeof(Vec3))) << "grain " << k;
-  }
-  EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.time, b.time);
-  EXPECT_EQ(a.activity, b.activity);
-  ASSERT_EQ(a.rest_anchor.size(), b.rest_anchor.size());
-  for (std::size_t k = 0; k < a.rest_anchor.size(); ++k)
-    EXPECT_EQ(0, std::memcmp(&a.rest_anchor[k], &b.rest_anchor[k], sizeof(Vec3))) << "anchor " << k;
-  EXPECT_EQ(a.pair_springs, b.pair_springs);
-  EXPECT_EQ(a.wall_springs, b.wall_springs);
 }
 
 }  // namespace
@@ -213,8 +169,7 @@ TEST(ActiveSet, RemovingTheBottomGrainOfAColumnWakesTheGrainsAboveIt) {
 TEST(ActiveSet, RestartIsBitExactAcrossFreezingAndWaking) {
   const int side = 4;
   const Scene sc = layer_scene(true, 1, side);
-  std::vector<GrainSpec> grains = resting_layer(side);
-  grains.push_back(above_hollow(side, 0.002));
+  const std::vector<GrainSpec> grains = layer_and_dropped_grain(side, 0.002);
   Engine whole(sc, grains);
   whole.step(12000);
   // Splits while the layer freezes, during the fall onto a frozen layer,
@@ -232,8 +187,7 @@ TEST(ActiveSet, RestartIsBitExactAcrossFreezingAndWaking) {
 
 TEST(ActiveSet, TwoThreadsGiveTheSameBits) {
   const int side = 4;
-  std::vector<GrainSpec> grains = resting_layer(side);
-  grains.push_back(above_hollow(side, 0.002));
+  const std::vector<GrainSpec> grains = layer_and_dropped_grain(side, 0.002);
   Engine one(layer_scene(true, 1, side), grains);
   Engine two(layer_scene(true, 2, side), grains);
   // Through freezing, the fall onto the frozen layer, the landing's wake-up
@@ -249,8 +203,7 @@ TEST(ActiveSet, TwoThreadsGiveTheSameBits) {
 
 TEST(ActiveSet, WithTheAdaptiveStepRestartAndThreadsGiveTheSameBits) {
   const int side = 4;
-  std::vector<GrainSpec> grains = resting_layer(side);
-  grains.push_back(above_hollow(side, 0.002));
+  const std::vector<GrainSpec> grains = layer_and_dropped_grain(side, 0.002);
   Scene sc = layer_scene(true, 1, side);
   sc.integration.adaptive.enabled = true;
   sc.integration.adaptive.level_steps = 50;

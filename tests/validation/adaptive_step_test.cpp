@@ -12,46 +12,11 @@
 
 #include "core/contact_law.hpp"
 #include "core/engine.hpp"
+#include "layer_support.hpp"
 #include "validation_support.hpp"
 
 namespace jamlab::validation {
 namespace {
-
-/// Equilibrium overlap of one grain resting on the floor: m g / k_n.
-double rest_overlap() { return sphere_mass() * kG / kStiffness; }
-
-/// Lateral overlap of neighbours in the layer [m]: a slight squeeze, so they
-/// touch (a contact needs δ > 0) with a force of a few grain weights.
-constexpr double kSqueeze = 1e-6;
-
-/// Spacing of the layer's lattice [m].
-constexpr double kSpacing = 2.0 * kRadius - kSqueeze;
-
-/// A square layer of `side` × `side` spheres resting on the floor, squeezed
-/// against their four neighbours in an x–y periodic box of the same size
-/// (adaptive_scene): at rest, five contacts a grain.
-std::vector<GrainSpec> resting_layer(int side) {
-  std::vector<GrainSpec> g;
-  for (int a = 0; a < side; ++a)
-    for (int b = 0; b < side; ++b) {
-      GrainSpec s;
-      s.position = {kSpacing * a, kSpacing * b, kRadius - rest_overlap()};
-      g.push_back(s);
-    }
-  return g;
-}
-
-/// The layer with one more grain held `gap` above a hollow of its middle,
-/// at rest: it falls, lands at the base step and settles.
-std::vector<GrainSpec> layer_and_dropped_grain(int side, double gap) {
-  std::vector<GrainSpec> g = resting_layer(side);
-  GrainSpec d;
-  const double c = kSpacing * (side / 2 - 0.5);
-  // In a hollow of four touching spheres the centre sits sqrt(2) R above theirs.
-  d.position = {c, c, kRadius + std::sqrt(2.0) * kRadius + gap};
-  g.push_back(d);
-  return g;
-}
 
 /// Floor, x–y periodic box of `side` lattice spacings, adaptive step on.
 Scene adaptive_scene(int threads, int side) {
@@ -59,29 +24,12 @@ Scene adaptive_scene(int threads, int side) {
   sc.law.kn = kStiffness;
   sc.law.friction = 0.5;
   sc.walls = {Wall::floor(0.0)};
-  sc.periodic = {true, true, -0.5 * kSpacing, (side - 0.5) * kSpacing, -0.5 * kSpacing, (side - 0.5) * kSpacing};
+  sc.periodic = layer_periodicity(side);
   sc.threads = threads;
   sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
   sc.integration.adaptive.enabled = true;
   sc.integration.adaptive.level_steps = 50;
   return sc;
-}
-
-/// Bitwise equality of two checkpoints' grain arrays, step, time and steps.
-void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& b) {
-  ASSERT_EQ(a.grains.size(), b.grains.size());
-  for (std::size_t k = 0; k < a.grains.size(); ++k) {
-    EXPECT_EQ(0, std::memcmp(&a.grains.position[k], &b.grains.position[k], sizeof(Vec3))) << "grain " << k;
-    EXPECT_EQ(0, std::memcmp(&a.grains.velocity[k], &b.grains.velocity[k], sizeof(Vec3))) << "grain " << k;
-    EXPECT_EQ(0, std::memcmp(&a.grains.angular_velocity[k], &b.grains.angular_velocity[k], sizeof(Vec3)));
-    EXPECT_EQ(0, std::memcmp(&a.grains.force[k], &b.grains.force[k], sizeof(Vec3))) << "grain " << k;
-  }
-  EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.time, b.time);
-  EXPECT_EQ(a.dt, b.dt);
-  EXPECT_EQ(a.base_dt, b.base_dt);
-  EXPECT_EQ(a.pair_springs, b.pair_springs);
-  EXPECT_EQ(a.wall_springs, b.wall_springs);
 }
 
 }  // namespace
