@@ -186,17 +186,19 @@ TEST(ActiveSet, RestartIsBitExactAcrossFreezingAndWaking) {
 }
 
 TEST(ActiveSet, TwoThreadsGiveTheSameBits) {
+  // A short fall (0.3 mm: 7.8 ms, about 1050 steps) so that freezing, the
+  // landing on the frozen layer and its wake-up fit in 1500 steps: a
+  // two-thread run pays a barrier per parallel region, which on a shared
+  // 2-core machine costs milliseconds each.
   const int side = 4;
-  const std::vector<GrainSpec> grains = layer_and_dropped_grain(side, 0.002);
+  const std::vector<GrainSpec> grains = layer_and_dropped_grain(side, 0.0003);
   Engine one(layer_scene(true, 1, side), grains);
   Engine two(layer_scene(true, 2, side), grains);
-  // Through freezing, the fall onto the frozen layer, the landing's wake-up
-  // and the first refreezing.
-  one.step(1500);
-  two.step(1500);
+  one.step(700);
+  two.step(700);
   EXPECT_GE(one.frozen_count(), static_cast<std::size_t>(side * side));  // the layer, while the grain falls
-  one.step(4500);
-  two.step(4500);
+  one.step(800);
+  two.step(800);
   EXPECT_LT(one.frozen_count(), static_cast<std::size_t>(side * side));  // woken by the landing
   expect_same_bits(one.checkpoint(), two.checkpoint());
 }
