@@ -78,7 +78,7 @@ struct ActiveSet {
   /// from where its run of rest checks began. 2e-6 R over the 400 default
   /// steps (3 ms at the paper's t_c/50) is a creep of 7e-4 R/s, 3e-5 R over
   /// a 0.05 s rest window: the window's own mean tolerance. A grain held by
-  /// contacts vibrates by less (1e-9 m at 3e-5 m/s and k_n = 1e5 N/m).
+  /// contacts vibrates by less (v/ω: 4e-9 m at 3e-5 m/s and k_n = 1e5 N/m).
   double rest_distance = 2e-6;
   /// ... and |v| and R|ω| are at most this [m/s] (no grain frozen in flight),
   double rest_speed = 1e-4;
