@@ -90,6 +90,10 @@ double Engine::fastest_closing() const {
   const std::size_t np = pl.size();
   const std::uint32_t* pi = pl.i.data();
   const std::uint32_t* pj = pl.j.data();
+  // A frozen grain is at rest exactly (active set): a pair of two frozen
+  // grains and a frozen grain's walls close at zero speed, so skipping them
+  // leaves the maximum's bits as they are.
+  const std::uint8_t* fz = kernel_->active_set() ? kernel_->frozen.data() : nullptr;
   // Maxima are exact in any order: the same bits for any thread count. One
   // parallel region for all the loops (each region start costs a wake-up).
   double fastest = 0.0;
@@ -98,6 +102,7 @@ double Engine::fastest_closing() const {
 #pragma omp for schedule(static) nowait
     for (std::size_t p = 0; p < np; ++p) {
       const std::size_t i = pi[p], j = pj[p];
+      if (fz != nullptr && fz[i] && fz[j]) continue;
       const Vec3 d = kernel_->min_image(x[j] - x[i]);
       const double dist = norm(d);
       // Only pairs whose bounding spheres touch: every list holds those, so the
@@ -111,6 +116,7 @@ double Engine::fastest_closing() const {
     for (const Wall& wall : scene_.walls) {
 #pragma omp for schedule(static) nowait
       for (std::size_t k = 0; k < n; ++k) {
+        if (fz != nullptr && fz[k]) continue;
         double gap = 0, towards = 0;
         if (wall.kind == Wall::Kind::Plane) {
           gap = dot(x[k] - wall.point, wall.normal) - r[k];
