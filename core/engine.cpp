@@ -87,20 +87,27 @@ double Engine::fastest_closing() const {
   auto spin = [&](std::size_t k) { return shaped != nullptr && shaped[k] ? r[k] * norm(w[k]) : 0.0; };
   const bool par = n >= scene_.parallel_min_grains;
   const auto& pl = kernel_->pairs;
-  const std::size_t np = pl.size();
   const std::uint32_t* pi = pl.i.data();
   const std::uint32_t* pj = pl.j.data();
   // A frozen grain is at rest exactly (active set): a pair of two frozen
-  // grains and a frozen grain's walls close at zero speed, so skipping them
-  // leaves the maximum's bits as they are.
-  const std::uint8_t* fz = kernel_->active_set() ? kernel_->frozen.data() : nullptr;
+  // grains and a frozen grain's walls close at zero speed, so visiting only
+  // the evaluated pairs and the moving grains leaves the maximum's bits as
+  // they are, at a cost that follows the active region.
+  const bool active = kernel_->active_set();
+  if (active) kernel_->refresh_active_lists(n);
+  const std::uint8_t* fz = active ? kernel_->frozen.data() : nullptr;
+  const std::uint32_t* live = active ? kernel_->live_pairs().data() : nullptr;
+  const std::uint32_t* moving = active ? kernel_->moving().data() : nullptr;
+  const std::size_t np = active ? kernel_->live_pairs().size() : pl.size();
+  const std::size_t nm = active ? kernel_->moving().size() : n;
   // Maxima are exact in any order: the same bits for any thread count. One
   // parallel region for all the loops (each region start costs a wake-up).
   double fastest = 0.0;
 #pragma omp parallel if (par) reduction(max : fastest)
   {
 #pragma omp for schedule(static) nowait
-    for (std::size_t p = 0; p < np; ++p) {
+    for (std::size_t e = 0; e < np; ++e) {
+      const std::size_t p = live != nullptr ? live[e] : e;
       const std::size_t i = pi[p], j = pj[p];
       if (fz != nullptr && fz[i] && fz[j]) continue;
       const Vec3 d = kernel_->min_image(x[j] - x[i]);
@@ -115,8 +122,8 @@ double Engine::fastest_closing() const {
     // Walls: the normal speed towards the wall of each grain whose bounding sphere touches it.
     for (const Wall& wall : scene_.walls) {
 #pragma omp for schedule(static) nowait
-      for (std::size_t k = 0; k < n; ++k) {
-        if (fz != nullptr && fz[k]) continue;
+      for (std::size_t e = 0; e < nm; ++e) {
+        const std::size_t k = moving != nullptr ? moving[e] : e;
         double gap = 0, towards = 0;
         if (wall.kind == Wall::Kind::Plane) {
           gap = dot(x[k] - wall.point, wall.normal) - r[k];

@@ -311,6 +311,9 @@ class ForceKernel {
   /// Grains whose sums a step recomputes, ascending: the moving ones and the
   /// frozen ones with a pair still evaluated (the others keep their forces).
   const std::vector<std::uint32_t>& gathered() const { return gathered_; }
+  /// Pairs evaluated this step: all but those of two frozen grains already
+  /// evaluated at rest, ascending (valid after refresh_active_lists).
+  const std::vector<std::uint32_t>& live_pairs() const { return live_pairs_; }
   /// Mark the active lists stale (a grain froze or woke, grains changed).
   void mark_active_stale() { active_stale_ = true; }
   /// Rebuild moving(), gathered() and the evaluated pairs when stale (and
