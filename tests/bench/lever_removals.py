@@ -76,6 +76,30 @@ def branch(jamlab, parent, step, out, sets, threads):
     run(cmd)
 
 
+def compare(k, ref_next, full, lever):
+    """One removal from parent step k, run with full dynamics into the ledger
+    `full` and with a lever into `lever`: a row of costs and differences.
+    ref_next is the reference chain's row of step k + 1 (the determinism check)."""
+    ft, lt = steps_table(full)[1], steps_table(lever)[1]
+    same = bytes(ft["state_hash"]) == bytes(ref_next["state_hash"])
+    pf, pl = final_positions(full, 1), final_positions(lever, 1)
+    with h5py.File(os.path.join(full, "steps", "000001.h5"), "r") as f:
+        g = f["particles/grains/radius"]
+        r = float(np.mean(g["value"][()] if isinstance(g, h5py.Group) else g[()]))
+    d = np.array([np.linalg.norm(pf[i] - pl[i]) for i in pf if i in pl]) / r
+    return {
+        "parent_step": k, "removed_z": int(ft["removed_z"]),
+        "wall_full": float(ft["wall_time"]), "wall_lever": float(lt["wall_time"]),
+        "steps_full": int(ft["relaxation_steps"]), "steps_lever": int(lt["relaxation_steps"]),
+        "time_full": float(ft["simulated_time"]), "time_lever": float(lt["simulated_time"]),
+        "phi_full": float(ft["phi_after"]), "phi_lever": float(lt["phi_after"]),
+        "davg_full": float(ft["displacement_avg"]), "davg_lever": float(lt["displacement_avg"]),
+        "dpos_max": float(d.max()), "dpos_mean": float(d.mean()),
+        "cert_full": int(ft["certificate_passed"]), "cert_lever": int(lt["certificate_passed"]),
+        "full_repeats_ref": int(same),
+    }
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("jamlab")
@@ -104,25 +128,9 @@ def main():
         lever = os.path.join(a.out, f"lever-{k}.ledger")
         branch(a.jamlab, ref, k, full, one, a.threads)
         branch(a.jamlab, ref, k, lever, one + a.lever, a.threads)
-        ft, lt = steps_table(full)[1], steps_table(lever)[1]
-        same = bytes(ft["state_hash"]) == bytes(reft[k + 1]["state_hash"])
+        rows.append(compare(k, reft[k + 1], full, lever))
+        same = rows[-1]["full_repeats_ref"] == 1
         mismatches += 0 if same else 1
-        pf, pl = final_positions(full, 1), final_positions(lever, 1)
-        with h5py.File(os.path.join(full, "steps", "000001.h5"), "r") as f:
-            g = f["particles/grains/radius"]
-            r = float(np.mean(g["value"][()] if isinstance(g, h5py.Group) else g[()]))
-        d = np.array([np.linalg.norm(pf[i] - pl[i]) for i in pf if i in pl]) / r
-        rows.append({
-            "parent_step": k, "removed_z": int(ft["removed_z"]),
-            "wall_full": float(ft["wall_time"]), "wall_lever": float(lt["wall_time"]),
-            "steps_full": int(ft["relaxation_steps"]), "steps_lever": int(lt["relaxation_steps"]),
-            "time_full": float(ft["simulated_time"]), "time_lever": float(lt["simulated_time"]),
-            "phi_full": float(ft["phi_after"]), "phi_lever": float(lt["phi_after"]),
-            "davg_full": float(ft["displacement_avg"]), "davg_lever": float(lt["displacement_avg"]),
-            "dpos_max": float(d.max()), "dpos_mean": float(d.mean()),
-            "cert_full": int(ft["certificate_passed"]), "cert_lever": int(lt["certificate_passed"]),
-            "full_repeats_ref": int(same),
-        })
         x = rows[-1]
         print(f"k={k:3d} z={x['removed_z']} wall {x['wall_full']:7.1f} -> {x['wall_lever']:7.1f} s  "
               f"steps {x['steps_full']:7d} -> {x['steps_lever']:7d}  phi {x['phi_full']:.5f} {x['phi_lever']:.5f}  "
