@@ -22,12 +22,38 @@ namespace jamlab::experiments::cli {
 
 namespace {
 
+/// The ledger's config with each "key=JSON" of `sets` applied.
+Config config_with(const ledger::Ledger& led, const std::vector<std::string>& sets) {
+  if (sets.empty()) return config_of(led, 0);
+  std::string text = led.config();
+  for (const auto& a : sets) text = apply_override(text, a);
+  return parse_stored_config(text);
+}
+
+/// One line comparing a what-if replay (config overrides) with the record.
+void print_what_if(std::int64_t k, const std::vector<std::string>& sets, const ledger::StepRecord& got,
+                   const ledger::StepRecord& rec, const std::string& hash, const std::string& frames_note) {
+  std::string keys;
+  for (const auto& a : sets) keys += (keys.empty() ? "" : " ") + a;
+  std::printf("step %lld with %s: state hash %s (recorded %s); removed %lld (recorded %lld); "
+              "%lld relaxation steps (recorded %lld); phi after %.7f (recorded %.7f); D_avg/R %.4g (recorded %.4g); "
+              "certificate %s (recorded %s)%s\n",
+              static_cast<long long>(k), keys.c_str(), hash.c_str(), rec.state_hash.hex().c_str(),
+              static_cast<long long>(got.removed_id), static_cast<long long>(rec.removed_id),
+              static_cast<long long>(got.relaxation_steps), static_cast<long long>(rec.relaxation_steps), got.phi_after,
+              rec.phi_after, got.displacement_avg, rec.displacement_avg, got.certificate.passed ? "passed" : "failed",
+              rec.certificate.passed ? "passed" : "failed", frames_note.c_str());
+}
+
 /// Replay step k of `led` and compare its state with the record; with
 /// `frames` > 0, also write that many frames of the relaxation to `out`.
+/// With config overrides (`sets`) the replay is a what-if: the same parent
+/// and removal under another config (e.g. full dynamics for a step made with
+/// the active set), compared with the record measure by measure, not by hash.
 int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64_t frames, const std::string& out,
-               bool quiet) {
-  const Setup s = resolve(config_of(led, 0));
-  const ledger::ReplayStart rs = led.replay_start(k, force);
+               bool quiet, const std::vector<std::string>& sets = {}) {
+  const Setup s = resolve(config_with(led, sets));
+  const ledger::ReplayStart rs = led.replay_start(k, force || !sets.empty());
   if (!rs.same_build) spdlog::warn("{}", rs.build_note);
   auto engine = std::make_unique<core::Engine>(s.campaign, rs.parent_state);
   std::unique_ptr<ledger::FrameWriter> writer;
@@ -40,8 +66,13 @@ int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64
     };
   }
   const StepResult res = removal_step(*engine, s, k, nullptr, {}, frames > 0 ? &hook : nullptr);
-  const std::string diff = led.check_replay(k, engine->checkpoint());
   const std::string hash = ledger::state_hash(engine->checkpoint()).hex();
+  if (!sets.empty()) {
+    print_what_if(k, sets, res.record, rs.expected, hash,
+                  writer ? ", " + std::to_string(writer->frames()) + " frames in " + out : "");
+    return kOk;
+  }
+  const std::string diff = led.check_replay(k, engine->checkpoint());
   if (!diff.empty()) {
     std::printf("step %lld: MISMATCH, %s (recorded %s, replayed %s)\n", static_cast<long long>(k),
                 diff.c_str(), rs.expected.state_hash.hex().c_str(), hash.c_str());
@@ -60,6 +91,7 @@ struct ReplayArgs {
   std::string dir, out = "frames.h5";
   std::int64_t step = -1, frames = 0;
   bool force = false;
+  std::vector<std::string> sets;
 };
 
 int verb_replay(const ReplayArgs& a, bool quiet) {
@@ -67,7 +99,7 @@ int verb_replay(const ReplayArgs& a, bool quiet) {
   if (a.step < 1 || a.step >= led.steps())
     throw Failure{kBadInput, "--step " + std::to_string(a.step) + ": replayable steps are 1.." +
                                  std::to_string(led.steps() - 1)};
-  return replay_one(led, a.step, a.force, a.frames, a.out, quiet);
+  return replay_one(led, a.step, a.force, a.frames, a.out, quiet, a.sets);
 }
 
 /// The options of `jamlab verify`.
@@ -186,6 +218,9 @@ void add_check_verbs(CLI::App& app, const Globals& g, Action& chosen) {
       ->check(integer_in(0, kMaxFrames));
   replay->add_option("--out", r->out, "frames file (HDF5)")->capture_default_str();
   replay->add_flag("--force", r->force, "replay even if the step was recorded by another build");
+  replay->add_option("--set", r->sets,
+                     "config override key=value (JSON value): replay the step under it and compare its measures "
+                     "with the record (e.g. integration.active_set.enabled=false for full dynamics)");
   replay->callback([r, &g, &chosen] { chosen = [r, &g] { return verb_replay(*r, g.quiet); }; });
 
   auto v = std::make_shared<VerifyArgs>();

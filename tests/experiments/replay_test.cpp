@@ -52,6 +52,49 @@ TEST(Replay, EveryRecordedStepReproducesItsRecordedHash) {
   }
 }
 
+// A what-if replay (`replay --set`): step 2 of a campaign made with the
+// active set, replayed in full dynamics. The independent expectation is the
+// same removal run by `branch` from step 1 under the same override: the
+// replay must print that run's state hash, next to the recorded one.
+TEST(Replay, WithAnOverrideReplaysTheStepUnderItAndReportsTheRecord) {
+  TempDir tmp("replay-set");
+  auto c = tiny_config(70, 2);
+  c["integration"] = {{"active_set", {{"enabled", true}}}};
+  const auto cfg = tmp / "tiny.json";
+  write_text(cfg, c.dump(2));
+  const auto dir = tmp / "run.ledger";
+  const ChildResult p = run_jamlab({"run", cfg.string(), "--ledger", dir.string(), "-q"}, tmp.path());
+  ASSERT_TRUE(p.exited && p.code == 0) << p.describe();
+  const auto table = read_table(dir);
+  ASSERT_EQ(table.size(), 3u);
+
+  const std::string off = "integration.active_set.enabled=false";
+  const auto full = tmp / "full.ledger";
+  const ChildResult b = run_jamlab({"branch", dir.string(), "--step", "1", "--out", full.string(), "--set", off,
+                                    "--set", "campaign.removals=1", "-q"},
+                                   tmp.path(), 60);
+  ASSERT_TRUE(b.exited && b.code == 0) << b.describe();
+  const auto branched = read_table(full);
+  ASSERT_EQ(branched.size(), 2u);
+  ASSERT_EQ(branched[1].removed_id, table[2].removed_id);  // the same draw
+  // Full dynamics ends elsewhere than the active set, so a replay that
+  // ignored the override could not print the branch's hash.
+  ASSERT_NE(branched[1].state_hash.hex(), table[2].state_hash.hex());
+
+  const ChildResult r = run_jamlab({"replay", dir.string(), "--step", "2", "--set", off}, tmp.path(), 60);
+  ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
+  EXPECT_NE(r.out.find("state hash " + branched[1].state_hash.hex()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(recorded " + table[2].state_hash.hex() + ")"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("removed " + std::to_string(table[2].removed_id)), std::string::npos) << r.out;
+
+  // An unknown key is bad input: exit 2, one line, and nothing is replayed.
+  const ChildResult bad = run_jamlab({"replay", dir.string(), "--step", "2", "--set", "integration.nope=1"},
+                                     tmp.path(), 60);
+  EXPECT_TRUE(bad.exited && bad.code == 2) << bad.describe();
+  EXPECT_EQ(line_count(bad.err), 1u) << bad.describe();
+  EXPECT_EQ(bad.out.find("state hash"), std::string::npos) << bad.out;
+}
+
 /// Dimensions of an HDF5 dataset ({} when it is missing).
 std::vector<hsize_t> dims_of(hid_t file, const char* path) {
   const hid_t ds = H5Dopen2(file, path, H5P_DEFAULT);
