@@ -5,6 +5,7 @@
 #
 # SCENE is one of
 #   spheres            examples/spheres-paper.json: 5000 spheres, preparation + 350 removals
+#                      (the adopted protocol of docs/fidelity.md: mu = 0.5, walls 0.25 throughout)
 #   ellipsoids-dense   examples/ellipsoids-paper-dense.json, preparation only (mu = 0, eta = 0)
 #   ellipsoids-loose   examples/ellipsoids-paper-loose.json, preparation only (mu = 1000, eta = 1 Pa s)
 #   ellipsoids         examples/ellipsoids-paper.json: the paper's campaign, preparation
