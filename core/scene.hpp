@@ -49,7 +49,8 @@ struct Fluid {
 
 /// The adaptive time step (docs/physics.md, "The adaptive time step"): the
 /// base step while anything moves fast enough for a collision's restitution
-/// to matter, larger steps in quiet phases. Off by default: full dynamics.
+/// to matter, larger steps in quiet phases. Off in a core::Scene; jamlab's
+/// configs turn it on for sphere scenes (experiments/config.cpp).
 struct AdaptiveStep {
   bool enabled = false;  ///< off: every step is the base step
   /// A step is quiet while no contact (two grains, or a grain and a wall,
@@ -70,22 +71,25 @@ struct AdaptiveStep {
 
 /// The active set (docs/physics.md, "The active set"): grains at rest are
 /// frozen, neither integrated nor their mutual contacts evaluated, until a
-/// force from a moving neighbour or a contact event wakes them. Off by
-/// default: full dynamics. Sphere scenes only.
+/// force from a moving neighbour or a contact event wakes them. Off in a
+/// core::Scene; jamlab's configs turn it on for sphere scenes
+/// (experiments/config.cpp). Sphere scenes only. The thresholds are the
+/// fastest setting of docs/benchmarks.md's sweep whose outcome stays within
+/// the scatter of full dynamics itself ("The speed–accuracy sweep").
 struct ActiveSet {
   bool enabled = false;  ///< off: every grain is integrated every step
   /// A grain is at rest at a check when it has drifted at most this × R
-  /// from where its run of rest checks began. 2e-6 R over the 400 default
-  /// steps (3 ms at the paper's t_c/50) is a creep of 7e-4 R/s, 3e-5 R over
-  /// a 0.05 s rest window: the window's own mean tolerance. A grain held by
-  /// contacts vibrates by less (v/ω: 4e-9 m at 3e-5 m/s and k_n = 1e5 N/m).
-  double rest_distance = 2e-6;
+  /// from where its run of rest checks began. 2e-5 R over the 400 default
+  /// steps (3 ms at the paper's t_c/50) is a creep of 7e-3 R/s; a grain held
+  /// by contacts vibrates by far less (v/ω: 4e-9 m at 3e-5 m/s and k_n =
+  /// 1e5 N/m). Creep slower than this is what freezing denies a grain.
+  double rest_distance = 2e-5;
   /// ... and |v| and R|ω| are at most this [m/s] (no grain frozen in flight),
   double rest_speed = 1e-4;
   /// ... and |F_net| <= this × m g and |τ_net| <= this × m g R, and none of
-  /// its contacts slides. Unbalanced by 2e-3 m g, a grain held by contacts
-  /// of stiffness k_n is 3e-10 m from its balance: what freezing it misses.
-  double rest_force = 2e-3;
+  /// its contacts slides. Unbalanced by 2e-2 m g, a grain held by contacts
+  /// of stiffness k_n is 3e-9 m from its balance: what freezing it misses.
+  double rest_force = 2e-2;
   /// A frozen grain wakes when the displacement its unbalance implies,
   /// |F_net| / (z k_n) or |τ_net| / (z k_t R) with z its touching contacts,
   /// exceeds rest_distance R (so freezing it denies it no more motion than
@@ -94,7 +98,7 @@ struct ActiveSet {
   /// frozen and within the displacement bound its unbalance is the motion
   /// freezing denies it, and the certificate counts it as balanced
   /// (Engine::held_frozen).
-  double wake_force = 0.1;
+  double wake_force = 0.3;
   /// Steps between two rest checks of the moving grains (>= 1).
   std::int64_t check_steps = 100;
   /// Consecutive rest checks passed before a grain is frozen (>= 1).

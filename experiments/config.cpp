@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -270,7 +271,10 @@ std::vector<Field> config_fields(Config& c) {
                             [&c] {
                               auto& a = c.integration.adaptive;
                               return std::vector<Field>{
-                                  boolean("enabled", a.enabled, "adapt dt to the state (off: every step the base dt)"),
+                                  boolean("enabled", a.enabled,
+                                          "adapt dt to the state (off: every step the base dt); when absent: on "
+                                          "for sphere scenes, off for superellipsoids (and off in a ledger "
+                                          "stored before the key)"),
                                   number("quiet_speed", a.quiet_speed,
                                          "largest closing speed of a touching contact in a quiet step [m/s]; faster: back to the base dt", 0,
                                          kInf),
@@ -287,7 +291,10 @@ std::vector<Field> config_fields(Config& c) {
                             [&c] {
                               auto& a = c.integration.active_set;
                               return std::vector<Field>{
-                                  boolean("enabled", a.enabled, "freeze grains at rest (off: every grain every step)"),
+                                  boolean("enabled", a.enabled,
+                                          "freeze grains at rest (off: every grain every step); when absent: on "
+                                          "for sphere scenes, off for superellipsoids (and off in a ledger "
+                                          "stored before the key)"),
                                   number("rest_distance", a.rest_distance,
                                          "largest drift / R over check_steps x rest_checks steps of a grain at rest",
                                          0, kInf),
@@ -359,6 +366,10 @@ std::vector<Field> config_fields(Config& c) {
                                    "wall seconds between checkpoints of the preparation in <ledger>.preparing/ "
                                    "(`jamlab resume` continues from the last; 0: none)",
                                    0, kInf));
+                v.push_back(boolean("full_dynamics", c.preparation.full_dynamics,
+                                    "sediment without the cost levers (integration.adaptive, "
+                                    "integration.active_set), which then start with step 0's medium "
+                                    "relaxation; absent from a ledger stored before the key: false"));
                 return v;
               }),
       section("campaign", "removal campaign (steps 1..removals)",
@@ -485,6 +496,18 @@ core::GrainSpec grain_spec(const GrainsConfig& g) {
   return s;
 }
 
+namespace {
+/// True when the nested key path exists in j (every level an object).
+bool has_key(const json& j, std::initializer_list<const char*> path) {
+  const json* node = &j;
+  for (const char* k : path) {
+    if (!node->is_object() || !node->contains(k)) return false;
+    node = &(*node)[k];
+  }
+  return true;
+}
+}  // namespace
+
 Config parse_config(const std::string& json_text) {
   json j;
   try {
@@ -510,6 +533,12 @@ Config parse_config(const std::string& json_text) {
     j.erase("from");
   }
   read_object(j, "", config_fields(c));
+  // The cost levers are on by default where they are measured against full
+  // dynamics (sphere scenes; docs/benchmarks.md, "The speed–accuracy
+  // sweep"); a config that names `enabled` keeps its choice.
+  const bool spheres = !shaped(c.grains);
+  if (!has_key(j, {"integration", "adaptive", "enabled"})) c.integration.adaptive.enabled = spheres;
+  if (!has_key(j, {"integration", "active_set", "enabled"})) c.integration.active_set.enabled = spheres;
   cross_checks(c);
   return c;
 }
@@ -529,6 +558,11 @@ Config parse_stored_config(const std::string& json_text) {
   // Step 0 was the preparation's last state, not relaxed in the campaign's medium.
   if (!(j.contains("campaign") && j["campaign"].is_object() && j["campaign"].contains("medium_relaxation")))
     c.campaign.medium_relaxation = 0;
+  // Full dynamics before the cost levers existed (and were on by default),
+  // and the levers, where enabled, in the preparation too.
+  if (!has_key(j, {"integration", "adaptive", "enabled"})) c.integration.adaptive.enabled = false;
+  if (!has_key(j, {"integration", "active_set", "enabled"})) c.integration.active_set.enabled = false;
+  if (!has_key(j, {"preparation", "full_dynamics"})) c.preparation.full_dynamics = false;
   return c;
 }
 

@@ -99,6 +99,11 @@ struct PreparationConfig {
   /// `<ledger>.preparing/` so `jamlab resume` can continue it (0: none; an
   /// interrupted preparation is then lost). Does not change any result.
   double checkpoint_every = 600.0;
+  /// The sedimentation runs without the cost levers (integration.adaptive,
+  /// integration.active_set), whatever they say: the adaptive step measurably
+  /// changes a sedimented packing (docs/physics.md, "The adaptive time step").
+  /// The medium relaxation that ends step 0 and the removals use them.
+  bool full_dynamics = true;
 };
 
 /// Which grain a removal takes.

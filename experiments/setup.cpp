@@ -60,6 +60,10 @@ ledger::Box box_of(const core::Scene& sc) {
 Setup resolve(Config c) {
   Setup s;
   s.preparation = scene_of(c, c.preparation.medium);
+  if (c.preparation.full_dynamics) {
+    s.preparation.integration.adaptive.enabled = false;
+    s.preparation.integration.active_set.enabled = false;
+  }
   s.campaign = scene_of(c, c.campaign.medium);
   s.container = analysis::container_of(s.campaign);
   s.measure = measure_options_of(c);

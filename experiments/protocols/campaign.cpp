@@ -174,7 +174,7 @@ std::unique_ptr<core::Engine> prepare(const Setup& s, StepResult& result, const 
   sched.max_interval = c.preparation.check_interval;
   sched.start_steps = restart ? restart->state.step : 0;
   sched.start_time = restart ? restart->state.time : 0.0;
-  const bool adaptive = c.integration.adaptive.enabled;
+  const bool adaptive = s.preparation.integration.adaptive.enabled;
   const std::int64_t max_steps = max_relax_steps(sched, prep.base_dt());
   // Before the limit, where a restart can begin (the preparation's clock starts at 0).
   auto before_limit = [&](const core::Engine& e) {

@@ -7,6 +7,7 @@
 
 #include "cli_harness.hpp"
 #include "experiments/config.hpp"
+#include "experiments/setup.hpp"
 #include "ledger/ledger.hpp"
 
 namespace {
@@ -177,20 +178,24 @@ TEST(Branch, SetNumberOverflowIsBadInput) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+/// The base time step of a stored state: the adaptive step (on by default
+/// for spheres) may have grown the current one above it.
+double base_step(const core::Checkpoint& cp) { return cp.base_dt > 0.0 ? cp.base_dt : cp.dt; }
+
 TEST(Branch, DtFractionOnAStoredPackingIsFlaggedAndAnExplicitDtIsApplied) {
   // A stored packing keeps its dt: integration.dt_fraction on a branch
   // changes nothing and says so; integration.dt changes the step.
   TempDir tmp("branch-dt");
   const fs::path parent_dir = tmp / "parent.ledger";
   ASSERT_NO_FATAL_FAILURE(quick_parent(tmp, parent_dir));
-  const double parent_dt = ledger::Ledger::open(parent_dir).read_state(0).dt;
+  const double parent_dt = base_step(ledger::Ledger::open(parent_dir).read_state(0));
   const auto frac = tmp / "frac.ledger";
   const ChildResult r = run_jamlab({"branch", parent_dir.string(), "--step", "0", "--out", frac.string(), "--set",
                                     "integration.dt_fraction=0.04", "--set", "campaign.removals=1", "-q"},
                                    tmp.path(), 60);
   ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
   EXPECT_NE((r.out + r.err).find("integration.dt_fraction does not change"), std::string::npos) << r.describe();
-  EXPECT_EQ(ledger::Ledger::open(frac).read_state(1).dt, parent_dt);
+  EXPECT_EQ(base_step(ledger::Ledger::open(frac).read_state(1)), parent_dt);
   const auto dt = tmp / "dt.ledger";
   std::ostringstream half;
   half.precision(17);
@@ -201,7 +206,7 @@ TEST(Branch, DtFractionOnAStoredPackingIsFlaggedAndAnExplicitDtIsApplied) {
                                    tmp.path(), 60);
   ASSERT_TRUE(e.exited && e.code == 0) << e.describe();
   EXPECT_EQ((e.out + e.err).find("dt_fraction"), std::string::npos) << e.describe();
-  EXPECT_EQ(ledger::Ledger::open(dt).read_state(1).dt, 0.5 * parent_dt);
+  EXPECT_EQ(base_step(ledger::Ledger::open(dt).read_state(1)), 0.5 * parent_dt);
 }
 
 }  // namespace
@@ -229,6 +234,56 @@ TEST(StoredConfig, KeysNewerThanTheLedgerKeepTheOldRule) {
   j["stability"].erase("free_force_ratio");
   EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.free_force_ratio, 0.02);
   EXPECT_EQ(experiments::parse_config(j.dump()).stability.free_force_ratio, 0.1);
+}
+
+/// The cost levers default on for sphere scenes where a config does not name
+/// them, off for superellipsoids, off in a ledger stored before the keys;
+/// a named choice is kept; the sedimentation runs without them unless
+/// preparation.full_dynamics is false (docs/physics.md).
+TEST(StoredConfig, CostLeversDefaultOnForSpheresOffForShapesAndOldLedgers) {
+  const nlohmann::json spheres = {{"grains", {{"count", 10}, {"radius", 0.005}}}};
+  const experiments::Config c = experiments::parse_config(spheres.dump());
+  EXPECT_TRUE(c.integration.adaptive.enabled);
+  EXPECT_TRUE(c.integration.active_set.enabled);
+  EXPECT_TRUE(c.preparation.full_dynamics);
+  const experiments::Setup s = experiments::resolve(c);
+  EXPECT_TRUE(s.campaign.integration.adaptive.enabled);
+  EXPECT_TRUE(s.campaign.integration.active_set.enabled);
+  EXPECT_FALSE(s.preparation.integration.adaptive.enabled);
+  EXPECT_FALSE(s.preparation.integration.active_set.enabled);
+
+  nlohmann::json named = spheres;
+  named["integration"] = {{"adaptive", {{"enabled", false}}}, {"active_set", {{"enabled", false}}}};
+  named["preparation"] = {{"full_dynamics", false}};
+  const experiments::Config off = experiments::parse_config(named.dump());
+  EXPECT_FALSE(off.integration.adaptive.enabled);
+  EXPECT_FALSE(off.integration.active_set.enabled);
+  named["integration"]["adaptive"]["enabled"] = true;
+  const experiments::Setup prep_too = experiments::resolve(experiments::parse_config(named.dump()));
+  EXPECT_TRUE(prep_too.preparation.integration.adaptive.enabled);
+
+  const nlohmann::json shapes = {{"grains",
+                                  {{"count", 10},
+                                   {"shape", "superellipsoid"},
+                                   {"semi_axes", {0.005, 0.005, 0.0035}},
+                                   {"exponent", 2.0}}},
+                                 {"container", {{"kind", "periodic_box"}, {"size_x", 0.05}, {"size_y", 0.05}}}};
+  const experiments::Config e = experiments::parse_config(shapes.dump());
+  EXPECT_FALSE(e.integration.adaptive.enabled);
+  EXPECT_FALSE(e.integration.active_set.enabled);
+
+  // A stored config lists every key it knew: one written before the levers
+  // (and preparation.full_dynamics) existed ran full dynamics, with the
+  // preparation under whatever integration said.
+  nlohmann::json stored = nlohmann::json::parse(experiments::to_json(c));
+  EXPECT_TRUE(experiments::parse_stored_config(stored.dump()).integration.active_set.enabled);
+  stored["integration"].erase("adaptive");
+  stored["integration"].erase("active_set");
+  stored["preparation"].erase("full_dynamics");
+  const experiments::Config old = experiments::parse_stored_config(stored.dump());
+  EXPECT_FALSE(old.integration.adaptive.enabled);
+  EXPECT_FALSE(old.integration.active_set.enabled);
+  EXPECT_FALSE(old.preparation.full_dynamics);
 }
 
 }  // namespace

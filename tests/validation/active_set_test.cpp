@@ -161,8 +161,12 @@ TEST(ActiveSet, RemovingTheBottomGrainOfAColumnWakesTheGrainsAboveIt) {
   e.step(40000);
   const double z_mid = kRadius - overlap_of(2.0);
   const double z_top = z_mid + 2 * kRadius - overlap_of(1.0);
-  EXPECT_NEAR(e.grains().position[0].z, z_mid, 1e-2 * overlap_of(1.0));
-  EXPECT_NEAR(e.grains().position[1].z, z_top, 1e-2 * overlap_of(1.0));
+  // Frozen at rest means |F_net| <= rest_force m g on each grain: on springs
+  // of k_n, the lower one is within (|F_mid| + |F_top|) / k_n of its balance
+  // and the upper one that plus |F_top| / k_n (overlap_of(1) = m g / k_n).
+  const double rf = sc.integration.active_set.rest_force;
+  EXPECT_NEAR(e.grains().position[0].z, z_mid, 2 * rf * overlap_of(1.0));
+  EXPECT_NEAR(e.grains().position[1].z, z_top, 3 * rf * overlap_of(1.0));
   EXPECT_EQ(e.frozen_count(), 2u);
 }
 
