@@ -601,7 +601,9 @@ void document(const std::vector<Field>& fields, int indent, std::ostringstream& 
 }  // namespace
 
 std::string defaults_documented() {
-  Config c;
+  // The defaults a config of spheres (the default grains) gets when it names
+  // no key, the cost levers included.
+  Config c = parse_config("{}");
   std::ostringstream out;
   out << "// jamlab default configuration. Every key is optional; unknown keys are errors.\n"
          "// Lines starting with // are comments for reading; a config file is plain JSON.\n"
