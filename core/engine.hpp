@@ -145,6 +145,7 @@ class Engine {
   void sync_frozen();
   bool wake_pass();
   void rest_check();
+  void freeze(std::size_t k);
   void wake(std::size_t k);
 
   Scene scene_;

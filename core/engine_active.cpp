@@ -40,12 +40,10 @@ void Engine::start_active_set(const std::vector<std::int32_t>& from, const std::
     // state (a stored packing) a grain at rest now, by every measure but
     // the drift it has no record of, freezes at once.
     rest_anchor_ = state_.position;
-    for (std::size_t k = 0; k < n && settled; ++k) {
-      if (!at_rest(k, false)) continue;
-      activity_[k] = kFrozen;
-      state_.velocity[k] = Vec3{};
-      state_.angular_velocity[k] = Vec3{};
-    }
+    sync_frozen();  // sizes the kernel's per-grain arrays; nothing is frozen yet
+    for (std::size_t k = 0; k < n && settled; ++k)
+      if (at_rest(k, false)) freeze(k);
+    return;
   }
   sync_frozen();
 }
@@ -81,6 +79,19 @@ void Engine::sync_frozen() {
     kernel_->v_eval[k] = Vec3{};
     kernel_->w_eval[k] = Vec3{};
   }
+  kernel_->mark_active_stale();
+}
+
+void Engine::freeze(std::size_t k) {
+  // At rest exactly: its contacts with other frozen grains then evaluate to
+  // the same bits every step (ForceKernel::frozen). The evaluation
+  // velocities are scratch the drift pass writes for moving grains only.
+  activity_[k] = kFrozen;
+  state_.velocity[k] = Vec3{};
+  state_.angular_velocity[k] = Vec3{};
+  kernel_->frozen[k] = 1;
+  kernel_->v_eval[k] = Vec3{};
+  kernel_->w_eval[k] = Vec3{};
   kernel_->mark_active_stale();
 }
 
@@ -139,7 +150,8 @@ bool Engine::wake_pass() {
 void Engine::rest_check() {
   const ActiveSet& a = scene_.integration.active_set;
   GrainState& s = state_;
-  bool froze = false;
+  // Freezing marks the lists stale but leaves moving() as it is until the
+  // next refresh, so this loop walks the list it started with.
   for (const std::uint32_t k : kernel_->moving()) {
     if (!at_rest(k, true)) {
       // The next run of rest checks measures the drift from here.
@@ -147,18 +159,8 @@ void Engine::rest_check() {
       rest_anchor_[k] = s.position[k];
       continue;
     }
-    if (++activity_[k] < a.rest_checks) continue;
-    // Frozen at rest exactly: its contacts with other frozen grains then
-    // evaluate to the same bits every step (ForceKernel::frozen).
-    activity_[k] = kFrozen;
-    s.velocity[k] = Vec3{};
-    s.angular_velocity[k] = Vec3{};
-    kernel_->frozen[k] = 1;
-    kernel_->v_eval[k] = Vec3{};
-    kernel_->w_eval[k] = Vec3{};
-    froze = true;
+    if (++activity_[k] >= a.rest_checks) freeze(k);
   }
-  if (froze) kernel_->mark_active_stale();
 }
 
 }  // namespace jamlab::core
