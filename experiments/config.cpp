@@ -546,18 +546,14 @@ Config parse_config(const std::string& json_text) {
 Config parse_stored_config(const std::string& json_text) {
   Config c = parse_config(json_text);
   const json j = json::parse(json_text);
-  const auto has = [&j](const char* key) {
-    return j.contains("stability") && j["stability"].is_object() && j["stability"].contains(key);
-  };
   // The rules before each key existed: two contacts made a grain constrained,
   // and every grain was held to max_force_ratio.
-  if (!has("constrained_contacts")) c.stability.constrained_contacts = 2;
-  if (!has("free_force_ratio")) c.stability.free_force_ratio = c.stability.max_force_ratio;
+  if (!has_key(j, {"stability", "constrained_contacts"})) c.stability.constrained_contacts = 2;
+  if (!has_key(j, {"stability", "free_force_ratio"})) c.stability.free_force_ratio = c.stability.max_force_ratio;
   // Relaxations ended at the certificate alone before the rest window existed.
-  if (!has("window")) c.rest_window.time = 0;
+  if (!has_key(j, {"stability", "window"})) c.rest_window.time = 0;
   // Step 0 was the preparation's last state, not relaxed in the campaign's medium.
-  if (!(j.contains("campaign") && j["campaign"].is_object() && j["campaign"].contains("medium_relaxation")))
-    c.campaign.medium_relaxation = 0;
+  if (!has_key(j, {"campaign", "medium_relaxation"})) c.campaign.medium_relaxation = 0;
   // Full dynamics before the cost levers existed (and were on by default),
   // and the levers, where enabled, in the preparation too.
   if (!has_key(j, {"integration", "adaptive", "enabled"})) c.integration.adaptive.enabled = false;

@@ -76,9 +76,9 @@ TEST(ActiveSet, EveryGrainOfALayerAtRestFreezesAndStaysPut) {
 
 TEST(ActiveSet, CertificateCountsAFrozenGrainWithinItsWakeBoundsAsBalanced) {
   // A frozen grain's unbalance is the motion freezing denies it: within the
-  // wake bounds (here |F| = 0.05 m g, below wake_force = 0.1 m g and far
-  // below the z k_n rest_distance R of its five contacts) the certificate
-  // counts it as balanced; beyond them (0.2 m g) it counts in full, as it
+  // wake bounds (here |F| = 0.05 m g, below wake_force and far below the
+  // z k_n rest_distance R of its five contacts) the certificate counts it
+  // as balanced; beyond them (twice wake_force) it counts in full, as it
   // does in full dynamics.
   const int side = 4;
   const Scene sc = layer_scene(true, 1, side);
@@ -88,7 +88,7 @@ TEST(ActiveSet, CertificateCountsAFrozenGrainWithinItsWakeBoundsAsBalanced) {
   ASSERT_EQ(e.frozen_count(), e.grains().size());
   ASSERT_LT(5 * sc.integration.active_set.rest_distance * kRadius * kStiffness, 1.0);  // the bound is above 0.1 m g
   const double weight = sphere_mass() * kG;
-  for (const double load : {0.05, 0.2}) {
+  for (const double load : {0.05, 2.0 * sc.integration.active_set.wake_force}) {
     core::Checkpoint cp = e.checkpoint();
     cp.grains.force[5] = Vec3{load * weight, 0, 0};
     Engine with(sc, cp);
