@@ -4,7 +4,8 @@
 /// shape"), shared by jamlab_bench_shapes and jamlab_shape_steps: 400 grains of
 /// equal volume in a 5 cm periodic box with a floor, sedimented in air with
 /// μ = 0.5 for 0.3 s by the campaign's preparation code, one thread, dt = 3 µs
-/// for every shape. Header-only so the bench targets stay cheap to compile.
+/// for every shape. Both cost levers are off (they are on by default for
+/// spheres only, and the benchmark compares the cost of one full step). Header-only so the bench targets stay cheap to compile.
 #include <string>
 
 #include "experiments/config.hpp"
@@ -24,7 +25,7 @@ inline experiments::Config shape_config(int shape) {
   const std::string json = std::string("{\"seed\": 11, ") + grains + R"(,
     "container": {"kind": "periodic_box", "size_x": 0.05, "size_y": 0.05},
     "contact": {"kn": 1e5, "kt_over_kn": 0.2857142857142857, "restitution": 0.5, "ct_over_cn": 0.5},
-    "integration": {"dt": 3e-6},
+    "integration": {"dt": 3e-6, "adaptive": {"enabled": false}, "active_set": {"enabled": false}},
     "preparation": {"friction": 0.5, "viscosity": 0.0, "fluid_density": 0.0, "max_time": 0.3,
                     "lattice": "staggered", "checkpoint_every": 0},
     "campaign": {"removals": 0, "friction": 0.5, "viscosity": 0.0},
