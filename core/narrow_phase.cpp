@@ -64,13 +64,13 @@ struct EllipsoidBody {
 
   EllipsoidBody(const OrientedShape& o, const Vec3& centre)
       : c(centre), R(o.R), M(o.M), r_bound(o.r_bound), r_inner(o.r_inner) {}
-  Support sup(const Vec3& n) const {
+  [[gnu::always_inline]] Support sup(const Vec3& n) const {
     const Vec3 Mn = M * n;
     const double h = std::sqrt(dot(n, Mn));
     return {h, Mn / h};
   }
-  void hess2(const Vec3&, const Support& sup_lab, const Vec3& t1, const Vec3& t2, double& h11, double& h12,
-             double& h22) const {
+  [[gnu::always_inline]] void hess2(const Vec3&, const Support& sup_lab, const Vec3& t1, const Vec3& t2,
+                                    double& h11, double& h12, double& h22) const {
     const Vec3 Mt1 = M * t1, Mt2 = M * t2;
     const double p1 = dot(t1, sup_lab.point), p2 = dot(t2, sup_lab.point), ih = 1.0 / sup_lab.h;
     h11 = (dot(t1, Mt1) - p1 * p1) * ih;
@@ -103,7 +103,7 @@ struct Eval {
 };
 
 template <class BA, class BB>
-inline Eval evaluate(const BA& A, const BB& B, const Vec3& d, const Vec3& n) {
+[[gnu::always_inline]] inline Eval evaluate(const BA& A, const BB& B, const Vec3& d, const Vec3& n) {
   const Support sa = A.sup(n);
   const Support sb = B.sup(-n);
   return {sa.h + sb.h - dot(n, d), A.c + sa.point, B.c + sb.point, sa, sb};
