@@ -24,9 +24,6 @@ void Engine::start_active_set(const std::vector<std::int32_t>& from, const std::
     kernel_->frozen.clear();
     return;
   }
-  if (kernel_->shaped())
-    throw Error(ErrorKind::InvalidScene,
-                "integration.active_set: only sphere scenes can freeze grains (set active_set.enabled false)");
   activity_.assign(n, 0);
   if (from.size() == n) {
     rest_anchor_ = anchors;

@@ -272,9 +272,6 @@ std::optional<std::size_t> Engine::index_of(GrainId id) const {
 
 GrainId Engine::add_grain(const GrainSpec& spec) {
   validate_grain(spec, scene_, state_.size());
-  if (!activity_.empty() && spec.shaped())
-    throw Error(ErrorKind::InvalidScene,
-                "integration.active_set: only sphere scenes can freeze grains (set active_set.enabled false)");
   ThreadScope ts(scene_.threads);
   const std::size_t n = state_.size();
   push_grain(state_, spec, next_id_);

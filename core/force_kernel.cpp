@@ -138,7 +138,14 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // without storing and re-reading a moment per pair;
   // tests/validation/determinism_test.cpp compares the two paths bit for bit.
   double worst = 0.0;
-  if (active_set() && update) {
+  if (active_set() && update && any_shaped_) {
+    // A step with the active set and shaped grains: the shaped passes over
+    // the lists of what moves (they read the lists themselves).
+    refresh_active_lists(n);
+    std::int64_t touching = 0;
+    const double pair_worst = shaped_pairs(s, pred, dt, update, par, touching);
+    worst = std::max(pair_worst, shaped_gather(s, pred, dt, update, par));
+  } else if (active_set() && update) {
     // A step with the active set: the gather path on any thread count (the
     // scatter's sums, bit for bit), over the lists of what moves.
     refresh_active_lists(n);

@@ -198,53 +198,81 @@ double ForceKernel::shaped_pairs(GrainState& s, const VelocityPredictor& pred, d
                                  std::int64_t& touching_out) {
   // Pairs with a shaped member go through the narrow phase; sphere pairs keep
   // the analytic kernel and write their torques per member like the shaped pairs do.
-  const std::size_t np = pairs.size();
+  // With the active set (a step's evaluation only) the pass visits the live
+  // pairs, and a pair of two frozen grains is evaluated at rest, as
+  // sphere_pairs_active does: no spring or warm-start update, so it repeats
+  // bit for bit and is marked kSettled.
+  const bool active = active_set() && update;
+  const std::size_t np = active ? live_pairs_.size() : pairs.size();
+  const std::uint32_t* const live = active ? live_pairs_.data() : nullptr;
   const std::size_t n = s.size();
+  // The grains a pass reads oriented: all, or (active) the gathered ones,
+  // which include both members of every live pair.
+  const std::size_t no = active ? gathered_.size() : n;
+  const std::uint32_t* const olist = active ? gathered_.data() : nullptr;
+  const std::uint8_t* const fz = active ? frozen.data() : nullptr;
   const int nt = par ? omp_get_max_threads() : 1;
   thread_counters_.assign(static_cast<std::size_t>(nt), NarrowPhaseCounters{});
   oriented_.resize(n);  // allocates only when the grain count grows
   double worst = 0.0;
   std::int64_t touching = 0;
+  bool settled = false;
 #pragma omp parallel if (par)
   {
     // Each grain's rotation (and m = 2 quadratic form) once per step, not
     // once per contact: a grain has about five.
 #pragma omp for schedule(static)
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t e = 0; e < no; ++e) {
+      const std::size_t k = olist != nullptr ? olist[e] : e;
       if (!shaped_[k]) continue;
       const Vec3& ax = s.semi_axes[k];
       oriented_[k] = orient(Superellipsoid{ax.x, ax.y, ax.z, s.exponent[k]}, s.orientation[k]);
     }
     const SpherePairView v = sphere_pair_view(s, pred.v_eval, pred.w_eval, pred.im, dt, update);
-#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching)
-    for (std::size_t p = 0; p < np; ++p) {
+    SpherePairView at_rest = v;
+    at_rest.update = false;
+    at_rest.corrections = false;
+    NarrowPhaseCounters& counters = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching) reduction(|| : settled)
+    for (std::size_t e = 0; e < np; ++e) {
+      const std::size_t p = live != nullptr ? live[e] : e;
       const std::uint32_t a = pairs.i[p], b = pairs.j[p];
+      const bool rest = fz != nullptr && fz[a] && fz[b];
       double delta = 0.0;
+      bool touches = false;
       if (shaped_[a] | shaped_[b]) {
-        const PairResult r = evaluate_shaped_pair(
-            s, pred, dt, update, p, thread_counters_[static_cast<std::size_t>(omp_get_thread_num())]);
-        if (!r.touching) continue;
+        const PairResult r = evaluate_shaped_pair(s, pred, dt, update && !rest, p, counters);
+        touches = r.touching;
         delta = r.overlap;
-      } else if (sphere_pair<false>(v, p, delta)) {
+      } else if (sphere_pair<false>(rest ? at_rest : v, p, delta)) {
+        touches = true;
         pairs.torque_i[p] = (s.radius[a] - 0.5 * delta) * pairs.moment[p];
         pairs.torque_j[p] = (s.radius[b] - 0.5 * delta) * pairs.moment[p];
-      } else {
-        if (!(pairs.torque_i[p] == Vec3{}) || !(pairs.torque_j[p] == Vec3{})) {
-          pairs.torque_i[p] = Vec3{};
-          pairs.torque_j[p] = Vec3{};
-        }
-        continue;
+      } else if (!(pairs.torque_i[p] == Vec3{}) || !(pairs.torque_j[p] == Vec3{})) {
+        pairs.torque_i[p] = Vec3{};
+        pairs.torque_j[p] = Vec3{};
       }
+      if (rest) {
+        pairs.flags[p] |= kSettled;
+        settled = true;
+      }
+      if (!touches) continue;
       ++touching;
       worst = std::max(worst, delta);
     }
   }
+  if (settled) active_stale_ = true;  // the settled pairs leave the lists
   touching_out = touching;
   return worst;
 }
 
 double ForceKernel::shaped_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par) {
-  const std::size_t n = s.size();
+  // With the active set (a step's evaluation): the gathered grains only, a
+  // frozen one's walls at rest (as its pairs).
+  const bool active = active_set() && update;
+  const std::size_t n = active ? gathered_.size() : s.size();
+  const std::uint32_t* const list = active ? gathered_.data() : nullptr;
+  const std::uint8_t* const fz = active ? frozen.data() : nullptr;
   const Vec3* const ve = pred.v_eval;
   const Vec3* const we = pred.w_eval;
   Vec3* const force = s.force.data();
@@ -253,12 +281,18 @@ double ForceKernel::shaped_gather(GrainState& s, const VelocityPredictor& pred, 
 #pragma omp parallel if (par)
   {
     const SphereGrainView v = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
+    SphereGrainView at_rest = v;
+    at_rest.update = false;
+    at_rest.corrections = false;
     const Vec3* const pf = pairs.force.data();
     const std::uint8_t* const pfl = pairs.flags.data();
     const Vec3* const ti = pairs.torque_i.data();
     const Vec3* const tj = pairs.torque_j.data();
+    NarrowPhaseCounters& c = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static) reduction(max : worst)
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t e = 0; e < n; ++e) {
+      const std::size_t k = list != nullptr ? list[e] : e;
+      const bool rest = fz != nullptr && fz[k];
       const Vec3 vk = ve[k], wk = we[k];
       GrainSum g;
       if (shaped_[k]) {
@@ -268,11 +302,11 @@ double ForceKernel::shaped_gather(GrainState& s, const VelocityPredictor& pred, 
           g.tq += drag_torque(s.orientation[k], drag_[k], wk);
         }
       } else {
-        g = sphere_body_forces(v, k, vk, wk);
+        g = sphere_body_forces(rest ? at_rest : v, k, vk, wk);
       }
       // Ascending pair index, open pairs skipped (see sphere_pair_sums).
-      for (std::uint32_t e = pairs.j_start[k]; e < pairs.j_start[k + 1]; ++e) {
-        const std::uint32_t p = pairs.j_pair[e];
+      for (std::uint32_t e2 = pairs.j_start[k]; e2 < pairs.j_start[k + 1]; ++e2) {
+        const std::uint32_t p = pairs.j_pair[e2];
         if (!(pfl[p] & kTouching)) continue;
         g.f -= pf[p];
         g.tq += tj[p];
@@ -283,15 +317,14 @@ double ForceKernel::shaped_gather(GrainState& s, const VelocityPredictor& pred, 
         g.tq += ti[p];
       }
       if (shaped_[k]) {
-        NarrowPhaseCounters& c = thread_counters_[static_cast<std::size_t>(omp_get_thread_num())];
         Vec3 f = g.f, tq = g.tq;
-        worst = std::max(worst, shaped_wall_forces(s, vk, wk, dt, update, k, f, tq, c));
+        worst = std::max(worst, shaped_wall_forces(s, vk, wk, dt, update && !rest, k, f, tq, c));
         force[k] = f;
         torque[k] = tq;
       } else {
         force[k] = g.f;
         torque[k] = g.tq;
-        worst = std::max(worst, sphere_wall_forces(v, k));
+        worst = std::max(worst, sphere_wall_forces(rest ? at_rest : v, k));
       }
     }
   }

@@ -286,8 +286,8 @@ std::vector<Field> config_fields(Config& c) {
                               };
                             }),
                     section("active_set", "active set: grains at rest are frozen (not integrated, their mutual "
-                                          "contacts not evaluated) until a load or a contact event wakes them; "
-                                          "sphere scenes only (off: full dynamics; docs/physics.md)",
+                                          "contacts not evaluated) until a load or a contact event wakes them "
+                                          "(off: full dynamics; docs/physics.md)",
                             [&c] {
                               auto& a = c.integration.active_set;
                               return std::vector<Field>{

@@ -2,7 +2,7 @@
 """A cost lever against full dynamics on the same parent states (issue 17 item 3).
 
     tests/bench/lever_removals.py JAMLAB PARENT_LEDGER OUT_DIR K [--set KEY=JSON ...]
-                                  [--lever KEY=JSON ...] [--threads N]
+                                  [--lever KEY=JSON ...] [--threads N] [--no-rerun]
 
 1. Runs the reference chain: K removals from step 0 of PARENT_LEDGER with full
    dynamics (the --set keys applied), into OUT_DIR/ref.ledger.
@@ -14,6 +14,10 @@
    simulated time of each, and the outcome's difference from full dynamics
    (phi after, D_avg/R, the largest and mean per-grain final position
    difference over R, the certificate). Writes OUT_DIR/lever.csv.
+   With --no-rerun the lever is compared with the reference chain's step k+1
+   itself (no full-k ledger, no determinism check: for scenes where a full
+   removal costs minutes; the full wall times are then not back to back with
+   the lever's, so compare steps as well as wall).
 
 Resumable: a ledger that exists and holds its removal is not rerun.
 Exit codes: 0 ok, 1 a run failed or a full-dynamics rerun differed, 2 bad usage.
@@ -76,14 +80,15 @@ def branch(jamlab, parent, step, out, sets, threads):
     run(cmd)
 
 
-def compare(k, ref_next, full, lever):
+def compare(k, ref_next, full, lever, full_step=1):
     """One removal from parent step k, run with full dynamics into the ledger
-    `full` and with a lever into `lever`: a row of costs and differences.
-    ref_next is the reference chain's row of step k + 1 (the determinism check)."""
-    ft, lt = steps_table(full)[1], steps_table(lever)[1]
+    `full` (its step `full_step`) and with a lever into `lever`: a row of costs
+    and differences. ref_next is the reference chain's row of step k + 1 (the
+    determinism check)."""
+    ft, lt = steps_table(full)[full_step], steps_table(lever)[1]
     same = bytes(ft["state_hash"]) == bytes(ref_next["state_hash"])
-    pf, pl = final_positions(full, 1), final_positions(lever, 1)
-    with h5py.File(os.path.join(full, "steps", "000001.h5"), "r") as f:
+    pf, pl = final_positions(full, full_step), final_positions(lever, 1)
+    with h5py.File(os.path.join(full, "steps", f"{full_step:06d}.h5"), "r") as f:
         g = f["particles/grains/radius"]
         r = float(np.mean(g["value"][()] if isinstance(g, h5py.Group) else g[()]))
     d = np.array([np.linalg.norm(pf[i] - pl[i]) for i in pf if i in pl]) / r
@@ -109,6 +114,7 @@ def main():
     ap.add_argument("--set", action="append", default=[], dest="sets")
     ap.add_argument("--lever", action="append", default=[])
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--no-rerun", action="store_true")
     a = ap.parse_args()
     if a.k < 1 or not a.lever or not os.path.isdir(a.parent):
         ap.print_usage(sys.stderr)
@@ -126,9 +132,13 @@ def main():
     for k in range(a.k):
         full = os.path.join(a.out, f"full-{k}.ledger")
         lever = os.path.join(a.out, f"lever-{k}.ledger")
-        branch(a.jamlab, ref, k, full, one, a.threads)
-        branch(a.jamlab, ref, k, lever, one + a.lever, a.threads)
-        rows.append(compare(k, reft[k + 1], full, lever))
+        if a.no_rerun:
+            branch(a.jamlab, ref, k, lever, one + a.lever, a.threads)
+            rows.append(compare(k, reft[k + 1], ref, lever, full_step=k + 1))
+        else:
+            branch(a.jamlab, ref, k, full, one, a.threads)
+            branch(a.jamlab, ref, k, lever, one + a.lever, a.threads)
+            rows.append(compare(k, reft[k + 1], full, lever))
         same = rows[-1]["full_repeats_ref"] == 1
         mismatches += 0 if same else 1
         x = rows[-1]
@@ -151,7 +161,8 @@ def main():
           f"median |D_lever - D_full|/R {statistics.median(abs(r['davg_lever'] - r['davg_full']) for r in rows):.2e} "
           f"(median D_full/R {med('davg_full'):.2e}); median of max |dx|/R {med('dpos_max'):.2e}")
     print(f"certificates passed: full {sum(r['cert_full'] for r in rows)}, lever {sum(r['cert_lever'] for r in rows)}; "
-          f"full-dynamics reruns equal to the reference chain: {len(rows) - mismatches}/{len(rows)}")
+          f"full-dynamics reruns equal to the reference chain: "
+          f"{'not run (--no-rerun)' if a.no_rerun else f'{len(rows) - mismatches}/{len(rows)}'}")
     sys.exit(1 if mismatches else 0)
 
 

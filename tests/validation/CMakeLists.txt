@@ -16,6 +16,7 @@ jamlab_add_gtest(jamlab_validation_tests
   restitution_scope_test.cpp
   adaptive_step_test.cpp
   active_set_test.cpp
+  active_set_shapes_test.cpp
 )
 
 # Fresh-process side of the determinism tests: prints the state hash.

@@ -234,10 +234,6 @@ TEST(ActiveSet, ThresholdsOutOfRangeAreRejected) {
   sc = layer_scene(true, 1, 2);
   sc.integration.active_set.check_steps = 0;
   EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
-  sc = layer_scene(true, 1, 2);
-  std::vector<GrainSpec> g = resting_layer(2);
-  g[0].semi_axes = {kRadius, kRadius, 0.7 * kRadius};  // an ellipsoid
-  EXPECT_THROW(Engine(sc, g), core::Error);
 }
 
 TEST(ActiveSet, MotionSlowerThanTheRestDriftIsStopped) {

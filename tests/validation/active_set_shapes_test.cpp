@@ -1,0 +1,166 @@
+/// \file active_set_shapes_test.cpp
+/// The active set with superellipsoids (docs/physics.md "The active set"):
+/// a layer of oblate ellipsoids at rest freezes and then repeats its forces
+/// bit for bit; an ellipsoid dropped tilted onto it wakes the grains it
+/// lands on and comes to rest where full dynamics puts it; restart, a
+/// second thread and the adaptive step give the same bits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "core/engine.hpp"
+#include "layer_support.hpp"
+#include "validation_support.hpp"
+
+namespace jamlab::validation {
+namespace {
+
+/// Oblate ellipsoids, round in x–y with the sphere's radius (so the layer's
+/// lateral contacts are the sphere layer's) and 0.8 R high.
+constexpr double kHalfHeight = 0.8 * kRadius;
+
+/// The layer of layer_support.hpp with every grain an upright oblate ellipsoid.
+std::vector<GrainSpec> ellipsoid_layer(int side) {
+  std::vector<GrainSpec> g = resting_layer(side);
+  // Its weight on one contact of k_n: the ellipsoid's mass is 0.8 of the sphere's.
+  const double overlap = 0.8 * rest_overlap();
+  for (GrainSpec& s : g) {
+    s.semi_axes = {kRadius, kRadius, kHalfHeight};
+    s.position.z = kHalfHeight - overlap;
+  }
+  return g;
+}
+
+/// The layer and one more ellipsoid `gap` above the hollow of four near its
+/// middle, tilted by 0.4 rad about x, so it lands off-centre and turns.
+std::vector<GrainSpec> ellipsoid_layer_and_dropped(int side, double gap) {
+  std::vector<GrainSpec> g = ellipsoid_layer(side);
+  GrainSpec d = above_hollow(side, gap);
+  d.semi_axes = {kRadius, kRadius, kHalfHeight};
+  d.orientation = core::axis_angle(Vec3{1, 0, 0}, 0.4);
+  g.push_back(d);
+  return g;
+}
+
+Scene ellipsoid_scene(bool active, int threads, int side) {
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.5;
+  sc.walls = {Wall::floor(0.0)};
+  sc.periodic = layer_periodicity(side);
+  sc.threads = threads;
+  sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
+  sc.integration.active_set.enabled = active;
+  return sc;
+}
+
+std::int64_t step_until_frozen(Engine& e, std::int64_t limit) {
+  std::int64_t taken = 0;
+  while (taken < limit && e.frozen_count() < e.grains().size()) {
+    e.step(100);
+    taken += 100;
+  }
+  return taken;
+}
+
+}  // namespace
+
+TEST(ActiveSetShapes, AnEllipsoidLayerAtRestFreezesAndRepeatsItsForces) {
+  const int side = 4;
+  Engine e(ellipsoid_scene(true, 1, side), ellipsoid_layer(side));
+  const std::int64_t took = step_until_frozen(e, 20000);
+  ASSERT_EQ(e.frozen_count(), e.grains().size());
+  EXPECT_LE(took, 1000);  // it starts at its rest overlaps: rest_checks x check_steps
+  // The first step after the last grain froze evaluates its pairs at rest
+  // (no dashpot: zero velocities); after it the settled pairs are skipped.
+  e.step(1);
+  const core::Checkpoint before = e.checkpoint();
+  // Frozen grains are not integrated and their settled pairs not evaluated:
+  // nothing may move, and the stored forces must be what an evaluation gives.
+  e.step(500);
+  const core::Checkpoint after = e.checkpoint();
+  for (std::size_t k = 0; k < before.grains.size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(&before.grains.position[k], &after.grains.position[k], sizeof(Vec3))) << k;
+    EXPECT_EQ(0, std::memcmp(&before.grains.orientation[k], &after.grains.orientation[k], sizeof(core::Quat)));
+    EXPECT_EQ(0, std::memcmp(&before.grains.force[k], &after.grains.force[k], sizeof(Vec3))) << k;
+  }
+  // The rest height of an upright ellipsoid: c less its weight's overlap on the floor.
+  for (std::size_t k = 0; k < after.grains.size(); ++k)
+    EXPECT_NEAR(after.grains.position[k].z, kHalfHeight - 0.8 * rest_overlap(), 0.05 * rest_overlap());
+  EXPECT_TRUE(e.stability().passed);
+}
+
+TEST(ActiveSetShapes, DroppedEllipsoidWakesTheLayerAndSettlesAsInFullDynamics) {
+  const int side = 4;
+  const std::vector<GrainSpec> layer = ellipsoid_layer(side);
+  Engine active(ellipsoid_scene(true, 1, side), layer);
+  step_until_frozen(active, 20000);
+  ASSERT_EQ(active.frozen_count(), active.grains().size());
+  Engine full(ellipsoid_scene(false, 1, side), layer);
+  full.step(active.step_count());
+  const std::vector<GrainSpec> with_drop = ellipsoid_layer_and_dropped(side, 0.002);
+  active.add_grain(with_drop.back());
+  full.add_grain(with_drop.back());
+  std::size_t fewest_frozen = active.grains().size();
+  for (int c = 0; c < 150; ++c) {
+    active.step(200);
+    full.step(200);
+    fewest_frozen = std::min(fewest_frozen, active.frozen_count());
+  }
+  // The grains it landed on woke (the dropped one moved all along).
+  EXPECT_LE(fewest_frozen, active.grains().size() - 3);
+  // At rest again, frozen, and full dynamics run for as long.
+  full.step(step_until_frozen(active, 60000));
+  ASSERT_EQ(active.frozen_count(), active.grains().size());
+  const std::size_t dropped = active.grains().size() - 1;
+  const Vec3 xa = active.grains().position[dropped], xf = full.grains().position[dropped];
+  // It landed on the layer: above the layer's tops, below its starting height.
+  EXPECT_GT(xa.z, 2.0 * kHalfHeight);
+  EXPECT_LT(xa.z, with_drop.back().position.z - 0.001);
+  // Full dynamics is the reference. This is the active set's named weak
+  // case, a grain rocking on frozen neighbours: they hold still until its
+  // load on them passes the wake bounds, so it rocks on a stiffer support
+  // and stops elsewhere. Measured 1.8e-4 R and 6.1e-4 rad apart, where a
+  // second full run with μ + 1e-6 ends 2.6e-8 R from the first (not a
+  // chaotic scene: the gap is the lever's, docs/physics.md).
+  EXPECT_LT(core::norm(xa - xf), 1e-3 * kRadius) << "active " << xa.z << " full " << xf.z;
+  const core::Quat qa = active.grains().orientation[dropped], qf = full.grains().orientation[dropped];
+  const double dq = std::fabs(qa.w * qf.w + qa.x * qf.x + qa.y * qf.y + qa.z * qf.z);
+  EXPECT_GT(dq, std::cos(0.5 * 2e-3)) << "orientations part by more than 2e-3 rad";
+  EXPECT_TRUE(active.stability().passed);
+}
+
+TEST(ActiveSetShapes, RestartThreadsAndTheAdaptiveStepGiveTheSameBits) {
+  const int side = 4;
+  const std::vector<GrainSpec> grains = ellipsoid_layer_and_dropped(side, 0.0005);
+  for (const bool adaptive : {false, true}) {
+    SCOPED_TRACE(adaptive ? "adaptive step" : "fixed step");
+    Scene sc = ellipsoid_scene(true, 1, side);
+    sc.integration.adaptive.enabled = adaptive;
+    Engine whole(sc, grains);
+    whole.step(12000);
+    // The layer froze again while the dropped grain still rocks (about
+    // 11000 steps with the fixed step): both kinds of grain at the end.
+    EXPECT_GT(whole.frozen_count(), 0u);
+    EXPECT_LT(whole.frozen_count(), whole.grains().size());
+    // Splits while the layer freezes, during the fall, around the landing
+    // (which wakes the whole layer through its lateral contacts) and while
+    // the layer freezes again.
+    for (const int split : {250, 2777, 4900, 11100}) {
+      SCOPED_TRACE("split at step " + std::to_string(split));
+      Engine first(sc, grains);
+      first.step(split);
+      Engine second(sc, first.checkpoint());
+      second.step(12000 - split);
+      expect_same_bits(whole.checkpoint(), second.checkpoint());
+    }
+    sc.threads = 2;
+    Engine two(sc, grains);
+    two.step(12000);
+    expect_same_bits(whole.checkpoint(), two.checkpoint());
+  }
+}
+
+}  // namespace jamlab::validation
