@@ -27,9 +27,22 @@ void ForceKernel::refresh_active_lists(std::size_t n) {
     needs_gather_[a] = 1;
     needs_gather_[b] = 1;
   }
+  if (rest_summed_.size() != n) rest_summed_.assign(n, 0);
   gathered_.clear();
-  for (std::size_t k = 0; k < n; ++k)
-    if (!fz[k] || needs_gather_[k]) gathered_.push_back(static_cast<std::uint32_t>(k));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!fz[k]) rest_summed_[k] = 0;
+    if (!fz[k] || needs_gather_[k] || !rest_summed_[k]) gathered_.push_back(static_cast<std::uint32_t>(k));
+  }
+}
+
+void ForceKernel::note_rest_sums() {
+  // Serial, after the gather pass: every frozen grain gathered has its sums at rest.
+  const std::uint8_t* const fz = frozen.data();
+  for (const std::uint32_t k : gathered_) {
+    if (!fz[k] || rest_summed_[k]) continue;
+    rest_summed_[k] = 1;
+    if (!needs_gather_[k]) active_stale_ = true;  // it leaves the gathered list
+  }
 }
 
 double ForceKernel::sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,

@@ -145,6 +145,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
     std::int64_t touching = 0;
     const double pair_worst = shaped_pairs(s, pred, dt, update, par, touching);
     worst = std::max(pair_worst, shaped_gather(s, pred, dt, update, par));
+    note_rest_sums();
   } else if (active_set() && update) {
     // A step with the active set: the gather path on any thread count (the
     // scatter's sums, bit for bit), over the lists of what moves.
@@ -153,6 +154,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
     const double pair_worst = sphere_pairs_active(s, pred, dt, par, touching);
     const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(live_pairs_.size());
     worst = std::max(pair_worst, sphere_gather_active(s, pred, dt, par, sparse));
+    note_rest_sums();
   } else if (!any_shaped_ && (!par || omp_get_max_threads() == 1)) {
     worst = sphere_scatter(s, pred, dt, update);
   } else {

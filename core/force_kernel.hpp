@@ -319,6 +319,10 @@ class ForceKernel {
   /// Rebuild moving(), gathered() and the evaluated pairs when stale (and
   /// after a list build): serial, in ascending order.
   void refresh_active_lists(std::size_t n);
+  /// After a gather pass with the active set: the frozen grains it gathered
+  /// have their sums at rest (serial; marks the lists stale when one of them
+  /// has no pair left to evaluate).
+  void note_rest_sums();
   /// True when the active set is in use (frozen sized to the grains).
   bool active_set() const { return !frozen.empty(); }
 
@@ -333,6 +337,7 @@ class ForceKernel {
   /// Result of one grain–grain evaluation.
   struct PairResult {
     bool touching = false;
+    bool failed = false;  ///< the narrow phase failed (the pair counts as open)
     Vec3 force;   ///< force on i
     Vec3 moment;  ///< n × F_t; torque on each grain is its lever arm (R - δ/2) times this
     double overlap = 0;
@@ -405,6 +410,12 @@ class ForceKernel {
   // of `frozen`, a list build or a pair settling.
   std::vector<std::uint32_t> moving_, gathered_, live_pairs_;
   std::vector<std::uint8_t> needs_gather_;
+  /// 1 for a frozen grain whose sums were formed at rest since it froze: a
+  /// grain freezes at the end of a moving step, with forces that hold its
+  /// last dashpot terms, and is gathered once more at rest whatever its
+  /// pairs, so its stored force is a function of the state alone (not of
+  /// which pairs the neighbour list happens to hold).
+  std::vector<std::uint8_t> rest_summed_;
   /// One thread's results in sphere_passes, on its own cache line.
   struct alignas(64) ThreadPartial {
     double pair_worst = 0;

@@ -85,6 +85,7 @@ ForceKernel::PairResult ForceKernel::evaluate_shaped_pair(const GrainState& s, c
     if (g.status == ContactStatus::Failed) {
       note_failure({a, static_cast<std::int64_t>(b), 0});
       g.touching = false;
+      r.failed = true;
     }
     // A touching contact keeps its warm start; an open one its separating
     // axis (flagged invalid). In a pure evaluation nothing is kept.
@@ -237,13 +238,16 @@ double ForceKernel::shaped_pairs(GrainState& s, const VelocityPredictor& pred, d
     for (std::size_t e = 0; e < np; ++e) {
       const std::size_t p = live != nullptr ? live[e] : e;
       const std::uint32_t a = pairs.i[p], b = pairs.j[p];
-      const bool rest = fz != nullptr && fz[a] && fz[b];
+      bool rest = fz != nullptr && fz[a] && fz[b];
       double delta = 0.0;
       bool touches = false;
       if (shaped_[a] | shaped_[b]) {
         const PairResult r = evaluate_shaped_pair(s, pred, dt, update && !rest, p, counters);
         touches = r.touching;
         delta = r.overlap;
+        // A failed answer opened the pair (as in full dynamics) but is no
+        // state to repeat: it stays live and is evaluated again next step.
+        if (r.failed) rest = false;
       } else if (sphere_pair<false>(rest ? at_rest : v, p, delta)) {
         touches = true;
         pairs.torque_i[p] = (s.radius[a] - 0.5 * delta) * pairs.moment[p];

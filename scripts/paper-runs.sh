@@ -10,6 +10,9 @@
 #   ellipsoids-loose   examples/ellipsoids-paper-loose.json, preparation only (mu = 1000, eta = 1 Pa s)
 #   ellipsoids         examples/ellipsoids-paper.json: the paper's campaign, preparation
 #                      (mu = 1000, eta = 0.1 Pa s: phi near 0.575) + 800 removals
+#   ellipsoids-proxy   examples/ellipsoids-proxy.json: issue 18's reduced proxy, 1500 ellipsoids
+#                      in a box of the paper's height (a third of its area), preparation
+#                      + 267 removals (the paper's fraction removed)
 #   table LEDGER       print the step table (phi, chi_theta, wall time) of an existing ledger
 #
 # Each scene writes DIR/SCENE.ledger (default DIR: runs/, git-ignored) and a log
@@ -27,7 +30,7 @@
 # Exit codes: 0 ok, 1 a run failed, 2 bad usage.
 set -euo pipefail
 
-usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; }
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 scene=${1:-}
@@ -86,6 +89,7 @@ prep_only=0
 case "$scene" in
   spheres) config="$root/examples/spheres-paper.json" ;;
   ellipsoids) config="$root/examples/ellipsoids-paper.json" ;;
+  ellipsoids-proxy) config="$root/examples/ellipsoids-proxy.json" ;;
   ellipsoids-dense) config="$root/examples/ellipsoids-paper-dense.json"; prep_only=1 ;;
   ellipsoids-loose) config="$root/examples/ellipsoids-paper-loose.json"; prep_only=1 ;;
   *) echo "paper-runs.sh: unknown scene '$scene' (see --help)" >&2; exit 2 ;;

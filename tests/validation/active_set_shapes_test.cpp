@@ -73,23 +73,72 @@ TEST(ActiveSetShapes, AnEllipsoidLayerAtRestFreezesAndRepeatsItsForces) {
   const std::int64_t took = step_until_frozen(e, 20000);
   ASSERT_EQ(e.frozen_count(), e.grains().size());
   EXPECT_LE(took, 1000);  // it starts at its rest overlaps: rest_checks x check_steps
-  // The first step after the last grain froze evaluates its pairs at rest
-  // (no dashpot: zero velocities); after it the settled pairs are skipped.
-  e.step(1);
-  const core::Checkpoint before = e.checkpoint();
-  // Frozen grains are not integrated and their settled pairs not evaluated:
-  // nothing may move, and the stored forces must be what an evaluation gives.
-  e.step(500);
-  const core::Checkpoint after = e.checkpoint();
-  for (std::size_t k = 0; k < before.grains.size(); ++k) {
-    EXPECT_EQ(0, std::memcmp(&before.grains.position[k], &after.grains.position[k], sizeof(Vec3))) << k;
-    EXPECT_EQ(0, std::memcmp(&before.grains.orientation[k], &after.grains.orientation[k], sizeof(core::Quat)));
-    EXPECT_EQ(0, std::memcmp(&before.grains.force[k], &after.grains.force[k], sizeof(Vec3))) << k;
-  }
   // The rest height of an upright ellipsoid: c less its weight's overlap on the floor.
-  for (std::size_t k = 0; k < after.grains.size(); ++k)
-    EXPECT_NEAR(after.grains.position[k].z, kHalfHeight - 0.8 * rest_overlap(), 0.05 * rest_overlap());
+  for (std::size_t k = 0; k < e.grains().size(); ++k)
+    EXPECT_NEAR(e.grains().position[k].z, kHalfHeight - 0.8 * rest_overlap(), 0.05 * rest_overlap());
   EXPECT_TRUE(e.stability().passed);
+}
+
+TEST(ActiveSetShapes, SkippingSettledPairsGivesWhatEvaluatingThemGives) {
+  // Flat triaxial ellipsoids (1.2 R, R, 0.8 R): squeezed tip to tip along x,
+  // 0.1 R apart along y, where their bounding spheres (1.2 R) still overlap,
+  // so the layer has touching pairs, open pairs that the gap proof keeps
+  // apart, and floor contacts. Frozen and settled, its pairs are skipped; a
+  // restored engine has no settled pair and evaluates every one at rest.
+  // Stepped on, both must hold the same bits: the skip is exact.
+  const int side = 4;
+  const double sx = 2.4 * kRadius - kSqueeze, sy = 2.1 * kRadius;
+  std::vector<GrainSpec> g;
+  const double overlap = 0.96 * rest_overlap();  // mass 1.2 x 0.8 of the sphere's
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j) {
+      GrainSpec s;
+      s.semi_axes = {1.2 * kRadius, kRadius, kHalfHeight};
+      s.position = {sx * i, sy * j, kHalfHeight - overlap};
+      g.push_back(s);
+    }
+  Scene sc = ellipsoid_scene(true, 1, side);
+  sc.periodic = {true, true, -0.5 * sx, (side - 0.5) * sx, -0.5 * sy, (side - 0.5) * sy};
+  Engine e(sc, g);
+  step_until_frozen(e, 20000);
+  ASSERT_EQ(e.frozen_count(), e.grains().size());
+  e.step(1);  // the last grains' pairs evaluated at rest and settled
+  Engine restored(sc, e.checkpoint());
+  ASSERT_EQ(restored.frozen_count(), restored.grains().size());
+  e.step(300);
+  restored.step(300);
+  expect_same_bits(e.checkpoint(), restored.checkpoint());
+  EXPECT_FALSE(e.checkpoint().pair_warm.empty());  // touching shaped pairs were there to skip
+  // Grains touch along x only: two pair contacts and the floor each.
+  const auto d = e.diagnostics();
+  EXPECT_EQ(d.contacts - d.wall_contacts, side * side);
+  EXPECT_EQ(d.wall_contacts, side * side);
+}
+
+TEST(ActiveSetShapes, AFrozenGrainWithoutPairsHoldsItsForceAtRest) {
+  // A lone upright ellipsoid dropped 0.1 mm onto the floor: it freezes at
+  // the end of a moving step, whose forces still hold its floor dashpot's
+  // term. Frozen, its force must be the one at rest, k_n δ - m g with
+  // δ = c - z (an upright ellipsoid's depth on a plane, exact), whatever
+  // the neighbour list holds: here it holds no pair at all.
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.5;
+  sc.walls = {Wall::floor(0.0)};
+  sc.threads = 1;
+  sc.integration.active_set.enabled = true;
+  GrainSpec g;
+  g.semi_axes = {kRadius, kRadius, kHalfHeight};
+  g.position = {0, 0, kHalfHeight + 1e-4};
+  Engine e(sc, {g});
+  step_until_frozen(e, 40000);
+  ASSERT_EQ(e.frozen_count(), 1u);
+  e.step(2);
+  const double mg = e.grains().mass[0] * kG;
+  const double expected = kStiffness * (kHalfHeight - e.grains().position[0].z) - mg;
+  EXPECT_NEAR(e.grains().force[0].z, expected, 1e-12 * mg);
+  EXPECT_EQ(e.grains().force[0].x, 0.0);
+  EXPECT_EQ(e.grains().force[0].y, 0.0);
 }
 
 TEST(ActiveSetShapes, DroppedEllipsoidWakesTheLayerAndSettlesAsInFullDynamics) {

@@ -61,7 +61,8 @@ inline core::Periodicity layer_periodicity(int side) {
 }
 
 /// Bitwise equality of two checkpoints: grain arrays, step, time, dt, the
-/// adaptive step's base, the active set's state and the springs.
+/// adaptive step's base, the active set's state, the springs, orientations
+/// and warm starts.
 inline void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& b) {
   ASSERT_EQ(a.grains.size(), b.grains.size());
   for (std::size_t k = 0; k < a.grains.size(); ++k) {
@@ -81,6 +82,19 @@ inline void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& 
     EXPECT_EQ(0, std::memcmp(&a.rest_anchor[k], &b.rest_anchor[k], sizeof(Vec3))) << "anchor " << k;
   EXPECT_EQ(a.pair_springs, b.pair_springs);
   EXPECT_EQ(a.wall_springs, b.wall_springs);
+  // Orientations and the narrow phase's warm starts (shaped grains; spheres
+  // keep the identity and carry none).
+  for (std::size_t k = 0; k < a.grains.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(&a.grains.orientation[k], &b.grains.orientation[k], sizeof(core::Quat))) << "grain " << k;
+  ASSERT_EQ(a.pair_warm.size(), b.pair_warm.size());
+  for (std::size_t q = 0; q < a.pair_warm.size(); ++q) {
+    EXPECT_EQ(a.pair_warm[q].id_a, b.pair_warm[q].id_a);
+    EXPECT_EQ(a.pair_warm[q].id_b, b.pair_warm[q].id_b);
+    EXPECT_EQ(0, std::memcmp(&a.pair_warm[q].normal, &b.pair_warm[q].normal, sizeof(Vec3))) << "pair warm " << q;
+  }
+  ASSERT_EQ(a.wall_warm.size(), b.wall_warm.size());
+  for (std::size_t q = 0; q < a.wall_warm.size(); ++q)
+    EXPECT_EQ(0, std::memcmp(&a.wall_warm[q].normal, &b.wall_warm[q].normal, sizeof(Vec3))) << "wall warm " << q;
 }
 
 }  // namespace jamlab::validation
