@@ -13,7 +13,7 @@
 3. Prints one row per removal and the medians: wall time, relaxation steps and
    simulated time of each, and the outcome's difference from full dynamics
    (phi after, D_avg/R, the largest and mean per-grain final position
-   difference over R, the certificate). Writes OUT_DIR/lever.csv.
+   difference over R, normalised chi_theta for shaped grains, the certificate). Writes OUT_DIR/lever.csv.
    With --no-rerun the lever is compared with the reference chain's step k+1
    itself (no full-k ledger, no determinism check: for scenes where a full
    removal costs minutes; the full wall times are then not back to back with
@@ -100,6 +100,7 @@ def compare(k, ref_next, full, lever, full_step=1):
         "phi_full": float(ft["phi_after"]), "phi_lever": float(lt["phi_after"]),
         "davg_full": float(ft["displacement_avg"]), "davg_lever": float(lt["displacement_avg"]),
         "dpos_max": float(d.max()), "dpos_mean": float(d.mean()),
+        "chi_full": float(ft["chi_theta_normalised"]), "chi_lever": float(lt["chi_theta_normalised"]),
         "cert_full": int(ft["certificate_passed"]), "cert_lever": int(lt["certificate_passed"]),
         "full_repeats_ref": int(same),
     }
@@ -160,6 +161,9 @@ def main():
     print(f"median |phi_lever - phi_full| {statistics.median(abs(r['phi_lever'] - r['phi_full']) for r in rows):.2e}; "
           f"median |D_lever - D_full|/R {statistics.median(abs(r['davg_lever'] - r['davg_full']) for r in rows):.2e} "
           f"(median D_full/R {med('davg_full'):.2e}); median of max |dx|/R {med('dpos_max'):.2e}")
+    chi = [abs(r["chi_lever"] - r["chi_full"]) for r in rows if r["chi_full"] == r["chi_full"]]
+    if chi:  # shaped grains: the orientational order (normalised chi_theta, NaN for spheres)
+        print(f"median |chi_lever - chi_full| (normalised chi_theta) {statistics.median(chi):.2e}")
     print(f"certificates passed: full {sum(r['cert_full'] for r in rows)}, lever {sum(r['cert_lever'] for r in rows)}; "
           f"full-dynamics reruns equal to the reference chain: "
           f"{'not run (--no-rerun)' if a.no_rerun else f'{len(rows) - mismatches}/{len(rows)}'}")
