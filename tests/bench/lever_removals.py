@@ -146,7 +146,7 @@ def main():
         print(f"k={k:3d} z={x['removed_z']} wall {x['wall_full']:7.1f} -> {x['wall_lever']:7.1f} s  "
               f"steps {x['steps_full']:7d} -> {x['steps_lever']:7d}  phi {x['phi_full']:.5f} {x['phi_lever']:.5f}  "
               f"D/R {x['davg_full']:.2e} {x['davg_lever']:.2e}  |dx|/R max {x['dpos_max']:.1e} mean {x['dpos_mean']:.1e}  "
-              f"cert {x['cert_full']}{x['cert_lever']}  ref {'=' if same else 'DIFFERS'}", flush=True)
+              f"cert {x['cert_full']}{x['cert_lever']}  ref {'-' if a.no_rerun else '=' if same else 'DIFFERS'}", flush=True)
     with open(os.path.join(a.out, "lever.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
