@@ -44,32 +44,11 @@ std::vector<GrainSpec> ellipsoid_layer_and_dropped(int side, double gap) {
   return g;
 }
 
-Scene ellipsoid_scene(bool active, int threads, int side) {
-  Scene sc;
-  sc.law.kn = kStiffness;
-  sc.law.friction = 0.5;
-  sc.walls = {Wall::floor(0.0)};
-  sc.periodic = layer_periodicity(side);
-  sc.threads = threads;
-  sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
-  sc.integration.active_set.enabled = active;
-  return sc;
-}
-
-std::int64_t step_until_frozen(Engine& e, std::int64_t limit) {
-  std::int64_t taken = 0;
-  while (taken < limit && e.frozen_count() < e.grains().size()) {
-    e.step(100);
-    taken += 100;
-  }
-  return taken;
-}
-
 }  // namespace
 
 TEST(ActiveSetShapes, AnEllipsoidLayerAtRestFreezesAndRepeatsItsForces) {
   const int side = 4;
-  Engine e(ellipsoid_scene(true, 1, side), ellipsoid_layer(side));
+  Engine e(layer_scene(true, 1, side), ellipsoid_layer(side));
   const std::int64_t took = step_until_frozen(e, 20000);
   ASSERT_EQ(e.frozen_count(), e.grains().size());
   EXPECT_LE(took, 1000);  // it starts at its rest overlaps: rest_checks x check_steps
@@ -97,7 +76,7 @@ TEST(ActiveSetShapes, SkippingSettledPairsGivesWhatEvaluatingThemGives) {
       s.position = {sx * i, sy * j, kHalfHeight - overlap};
       g.push_back(s);
     }
-  Scene sc = ellipsoid_scene(true, 1, side);
+  Scene sc = layer_scene(true, 1, side);
   sc.periodic = {true, true, -0.5 * sx, (side - 0.5) * sx, -0.5 * sy, (side - 0.5) * sy};
   Engine e(sc, g);
   step_until_frozen(e, 20000);
@@ -144,10 +123,10 @@ TEST(ActiveSetShapes, AFrozenGrainWithoutPairsHoldsItsForceAtRest) {
 TEST(ActiveSetShapes, DroppedEllipsoidWakesTheLayerAndSettlesAsInFullDynamics) {
   const int side = 4;
   const std::vector<GrainSpec> layer = ellipsoid_layer(side);
-  Engine active(ellipsoid_scene(true, 1, side), layer);
+  Engine active(layer_scene(true, 1, side), layer);
   step_until_frozen(active, 20000);
   ASSERT_EQ(active.frozen_count(), active.grains().size());
-  Engine full(ellipsoid_scene(false, 1, side), layer);
+  Engine full(layer_scene(false, 1, side), layer);
   full.step(active.step_count());
   const std::vector<GrainSpec> with_drop = ellipsoid_layer_and_dropped(side, 0.002);
   active.add_grain(with_drop.back());
@@ -186,7 +165,7 @@ TEST(ActiveSetShapes, RestartThreadsAndTheAdaptiveStepGiveTheSameBits) {
   const std::vector<GrainSpec> grains = ellipsoid_layer_and_dropped(side, 0.0005);
   for (const bool adaptive : {false, true}) {
     SCOPED_TRACE(adaptive ? "adaptive step" : "fixed step");
-    Scene sc = ellipsoid_scene(true, 1, side);
+    Scene sc = layer_scene(true, 1, side);
     sc.integration.adaptive.enabled = adaptive;
     Engine whole(sc, grains);
     whole.step(12000);

@@ -21,29 +21,6 @@ namespace {
 /// Equilibrium overlap of a contact carrying `weights` grain weights: w m g / k_n.
 double overlap_of(double weights) { return weights * rest_overlap(); }
 
-/// Floor and x–y periodic box of `side` spacings; the active set on or off.
-Scene layer_scene(bool active, int threads, int side) {
-  Scene sc;
-  sc.law.kn = kStiffness;
-  sc.law.friction = 0.5;
-  sc.walls = {Wall::floor(0.0)};
-  sc.periodic = layer_periodicity(side);
-  sc.threads = threads;
-  sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
-  sc.integration.active_set.enabled = active;
-  return sc;
-}
-
-/// Step until every grain is frozen or `limit` steps; returns the steps taken.
-std::int64_t step_until_frozen(Engine& e, std::int64_t limit) {
-  std::int64_t taken = 0;
-  while (taken < limit && e.frozen_count() < e.grains().size()) {
-    e.step(100);
-    taken += 100;
-  }
-  return taken;
-}
-
 }  // namespace
 
 TEST(ActiveSet, EveryGrainOfALayerAtRestFreezesAndStaysPut) {

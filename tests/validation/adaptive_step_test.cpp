@@ -16,24 +16,6 @@
 #include "validation_support.hpp"
 
 namespace jamlab::validation {
-namespace {
-
-/// Floor, x–y periodic box of `side` lattice spacings, adaptive step on.
-Scene adaptive_scene(int threads, int side) {
-  Scene sc;
-  sc.law.kn = kStiffness;
-  sc.law.friction = 0.5;
-  sc.walls = {Wall::floor(0.0)};
-  sc.periodic = layer_periodicity(side);
-  sc.threads = threads;
-  sc.parallel_min_grains = 1;  // the parallel passes even for a small scene
-  sc.integration.adaptive.enabled = true;
-  sc.integration.adaptive.level_steps = 50;
-  return sc;
-}
-
-}  // namespace
-
 TEST(AdaptiveStep, GrowsGeometricallyInAQuietLayerUpToItsCeiling) {
   const Scene sc = adaptive_scene(1, 6);
   Engine e(sc, resting_layer(6));

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/checkpoint.hpp"
+#include "core/engine.hpp"
 #include "validation_support.hpp"
 
 namespace jamlab::validation {
@@ -58,6 +59,38 @@ inline std::vector<GrainSpec> layer_and_dropped_grain(int side, double gap) {
 /// The x–y periodic box of a layer of `side` spacings.
 inline core::Periodicity layer_periodicity(int side) {
   return {true, true, -0.5 * kSpacing, (side - 0.5) * kSpacing, -0.5 * kSpacing, (side - 0.5) * kSpacing};
+}
+
+/// A floor and the x–y periodic box of `side` spacings, μ = 0.5, the
+/// parallel passes even for a small scene; the active set on or off.
+inline Scene layer_scene(bool active, int threads, int side) {
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.law.friction = 0.5;
+  sc.walls = {Wall::floor(0.0)};
+  sc.periodic = layer_periodicity(side);
+  sc.threads = threads;
+  sc.parallel_min_grains = 1;
+  sc.integration.active_set.enabled = active;
+  return sc;
+}
+
+/// Step in chunks of 100 until every grain is frozen or `limit` steps; the steps taken.
+inline std::int64_t step_until_frozen(core::Engine& e, std::int64_t limit) {
+  std::int64_t taken = 0;
+  while (taken < limit && e.frozen_count() < e.grains().size()) {
+    e.step(100);
+    taken += 100;
+  }
+  return taken;
+}
+
+/// The same scene with the adaptive step on (level_steps 50) and no active set.
+inline Scene adaptive_scene(int threads, int side) {
+  Scene sc = layer_scene(false, threads, side);
+  sc.integration.adaptive.enabled = true;
+  sc.integration.adaptive.level_steps = 50;
+  return sc;
 }
 
 /// Bitwise equality of two checkpoints: grain arrays, step, time, dt, the
