@@ -1,9 +1,11 @@
 /// \file active_set_shapes_test.cpp
 /// The active set with superellipsoids (docs/physics.md "The active set"):
-/// a layer of oblate ellipsoids at rest freezes and then repeats its forces
-/// bit for bit; an ellipsoid dropped tilted onto it wakes the grains it
-/// lands on and comes to rest where full dynamics puts it; restart, a
-/// second thread and the adaptive step give the same bits.
+/// a layer of oblate ellipsoids at rest freezes; a frozen layer whose
+/// settled pairs are skipped gives the bits of one that evaluates them; a
+/// lone frozen grain holds its force at rest; an ellipsoid dropped tilted
+/// onto a frozen layer wakes the grains it lands on and comes to rest near
+/// where full dynamics puts it; restart, a second thread and the adaptive
+/// step give the same bits.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -46,7 +48,7 @@ std::vector<GrainSpec> ellipsoid_layer_and_dropped(int side, double gap) {
 
 }  // namespace
 
-TEST(ActiveSetShapes, AnEllipsoidLayerAtRestFreezesAndRepeatsItsForces) {
+TEST(ActiveSetShapes, AnEllipsoidLayerAtRestFreezesAtItsRestHeightAndIsCertified) {
   const int side = 4;
   Engine e(layer_scene(true, 1, side), ellipsoid_layer(side));
   const std::int64_t took = step_until_frozen(e, 20000);
