@@ -138,15 +138,16 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // without storing and re-reading a moment per pair;
   // tests/validation/determinism_test.cpp compares the two paths bit for bit.
   double worst = 0.0;
-  if (active_set() && update && any_shaped_) {
-    // A step with the active set and shaped grains: the shaped passes over
-    // the lists of what moves (they read the lists themselves).
-    refresh_active_lists(n);
-    std::int64_t touching = 0;
+  const bool active = active_set() && update;
+  if (any_shaped_) {
+    // The shaped passes; with the active set they walk the lists of what
+    // moves (they read the lists themselves).
+    if (active) refresh_active_lists(n);
+    std::int64_t touching = 0;  // an integer sum: exact in any order
     const double pair_worst = shaped_pairs(s, pred, dt, update, par, touching);
     worst = std::max(pair_worst, shaped_gather(s, pred, dt, update, par));
-    note_rest_sums();
-  } else if (active_set() && update) {
+    if (active) note_rest_sums();
+  } else if (active) {
     // A step with the active set: the gather path on any thread count (the
     // scatter's sums, bit for bit), over the lists of what moves.
     refresh_active_lists(n);
@@ -155,16 +156,10 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
     const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(live_pairs_.size());
     worst = std::max(pair_worst, sphere_gather_active(s, pred, dt, par, sparse));
     note_rest_sums();
-  } else if (!any_shaped_ && (!par || omp_get_max_threads() == 1)) {
+  } else if (!par || omp_get_max_threads() == 1) {
     worst = sphere_scatter(s, pred, dt, update);
   } else {
-    if (any_shaped_) {
-      std::int64_t touching = 0;  // an integer sum: exact in any order
-      const double pair_worst = shaped_pairs(s, pred, dt, update, par, touching);
-      worst = std::max(pair_worst, shaped_gather(s, pred, dt, update, par));
-    } else {
-      worst = sphere_passes(s, pred, dt, update, par);
-    }
+    worst = sphere_passes(s, pred, dt, update, par);
   }
   // A pure evaluation rewrites the flags of settled pairs: they settle again.
   if (active_set() && !update) active_stale_ = true;
