@@ -220,9 +220,7 @@ int verb_branch(const BranchArgs& a, int threads, bool quiet) {
   if (threads > 0) c.threads = threads;
   // A stored packing keeps the dt it was made with (core::Engine's restore);
   // only an explicit dt changes it. Say so rather than ignore the key quietly.
-  if (c.integration.dt_fraction != pc.integration.dt_fraction && !(c.integration.dt > 0.0))
-    spdlog::warn("integration.dt_fraction does not change the time step of a stored packing (its dt travels with "
-                 "the checkpoint); set integration.dt [s] to change it");
+  warn_dt_fraction_ignored(pc, c);
   if (fs::exists(a.out) && !fs::is_directory(a.out))
     throw Failure{kBadInput, "branch target " + a.out + " is a file, not a ledger folder"};
   if (fs::exists(a.out)) throw Failure{kBadInput, "branch target " + a.out + " already exists"};

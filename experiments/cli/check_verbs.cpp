@@ -22,14 +22,6 @@ namespace jamlab::experiments::cli {
 
 namespace {
 
-/// The ledger's config with each "key=JSON" of `sets` applied.
-Config config_with(const ledger::Ledger& led, const std::vector<std::string>& sets) {
-  if (sets.empty()) return config_of(led, 0);
-  std::string text = led.config();
-  for (const auto& a : sets) text = apply_override(text, a);
-  return parse_stored_config(text);
-}
-
 /// One line comparing a what-if replay (config overrides) with the record.
 void print_what_if(std::int64_t k, const std::vector<std::string>& sets, const ledger::StepRecord& got,
                    const ledger::StepRecord& rec, const std::string& hash, const std::string& frames_note) {

@@ -1,4 +1,6 @@
 // Helpers shared by the verb groups, and the one mapping of failures onto exit codes.
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -38,6 +40,21 @@ Config config_of(const ledger::Ledger& led, int threads) {
   Config c = parse_stored_config(led.config());
   if (threads > 0) c.threads = threads;
   return c;
+}
+
+Config config_with(const ledger::Ledger& led, const std::vector<std::string>& sets, int threads) {
+  if (sets.empty()) return config_of(led, threads);
+  std::string text = led.config();
+  for (const auto& a : sets) text = apply_override(text, a);
+  Config c = parse_stored_config(text);
+  if (threads > 0) c.threads = threads;
+  return c;
+}
+
+void warn_dt_fraction_ignored(const Config& stored, const Config& c) {
+  if (c.integration.dt_fraction != stored.integration.dt_fraction && !(c.integration.dt > 0.0))
+    spdlog::warn("integration.dt_fraction does not change the time step of a stored packing (its dt travels with "
+                 "the checkpoint); set integration.dt [s] to change it");
 }
 
 void check_out_folder(const std::string& out) {

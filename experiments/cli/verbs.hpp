@@ -10,6 +10,7 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "experiments/config.hpp"
 #include "ledger/ledger.hpp"
@@ -63,6 +64,14 @@ ledger::Ledger open_intact(const std::string& dir);
 ledger::Ledger open_at_step(const std::string& dir, std::int64_t k);
 /// The stored config of `led`, with --threads applied when > 0.
 Config config_of(const ledger::Ledger& led, int threads);
+/// The stored config of `led` with each "key=JSON" of `sets` applied in
+/// order (apply_override), then --threads when > 0: what `replay --set` and
+/// `relax --set` run under.
+Config config_with(const ledger::Ledger& led, const std::vector<std::string>& sets, int threads = 0);
+/// Warn when `c` changes integration.dt_fraction of the stored `stored`
+/// without an explicit integration.dt: a stored packing keeps its dt (it
+/// travels with the checkpoint), so the key alone would be ignored silently.
+void warn_dt_fraction_ignored(const Config& stored, const Config& c);
 /// The folder a new output file goes into must exist (exit 2 otherwise).
 void check_out_folder(const std::string& out);
 /// Parse "all", "K" or "K-L" into an inclusive range of steps >= `first`
