@@ -8,6 +8,7 @@ add_library(jamlab_experiments
   setup.cpp
   protocols/relaxation.cpp
   protocols/campaign.cpp
+  protocols/timed_relaxation.cpp
   cli_support.cpp
   omp_wait.cpp
   sidecar.cpp
@@ -43,6 +44,7 @@ add_executable(jamlab
   cli/common.cpp
   cli/campaign_verbs.cpp
   cli/check_verbs.cpp
+  cli/relax_verb.cpp
   cli/config_verb.cpp
   cli/output_verbs.cpp
   cli/sediment_verb.cpp

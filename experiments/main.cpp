@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   cli::Action chosen;
   cli::add_campaign_verbs(app, g, chosen);
   cli::add_check_verbs(app, g, chosen);
+  cli::add_relax_verb(app, g, chosen);
   cli::add_config_verb(app, chosen);
   cli::add_output_verbs(app, g, chosen);
   cli::add_sediment_verb(app, g, chosen);

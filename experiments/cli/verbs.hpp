@@ -43,6 +43,9 @@ void add_output_verbs(CLI::App& app, const Globals& g, Action& chosen);
 /// sediment: the stand-alone sedimentation into a cylinder.
 void add_sediment_verb(CLI::App& app, const Globals& g, Action& chosen);
 
+/// relax: a control relaxation of a stored packing, no removal (relax_verb.cpp).
+void add_relax_verb(CLI::App& app, const Globals& g, Action& chosen);
+
 /// sweep plan|task|run|status|slurm: sweeps of many campaigns (experiments/sweep/).
 void add_sweep_verbs(CLI::App& app, const Globals& g, Action& chosen);
 /// `jamlab run CONFIG --ledger DIR`, for `sweep task`.
