@@ -17,6 +17,7 @@ add_executable(experiments_cli_tests
   resume_test.cpp
   branch_test.cpp
   replay_test.cpp
+  relax_test.cpp
   threads_test.cpp
   omp_wait_test.cpp
   config_errors_test.cpp
