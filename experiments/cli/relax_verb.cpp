@@ -95,6 +95,9 @@ int verb_relax(const RelaxArgs& a, int threads, bool quiet) {
   if (every > a.time)
     throw Failure{kBadInput, fmt::format("--every {:g} s is longer than --time {:g} s (rows come at t = 0, every DT "
                                          "and at t = T)", every, a.time)};
+  if (a.time / every > kMaxTimedSamples)
+    throw Failure{kBadInput, fmt::format("--every {:g} s gives {:.3g} rows over --time {:g} s, more than the {:g} "
+                                         "a run may write", every, a.time / every, a.time, kMaxTimedSamples)};
   const ledger::Ledger led = open_at_step(a.dir, a.step);
   const Config c = config_with(led, a.sets, threads);
   warn_dt_fraction_ignored(parse_stored_config(led.config()), c);

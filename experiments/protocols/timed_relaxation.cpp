@@ -13,8 +13,8 @@ TimedOutcome relax_for(core::Engine& e, const Setup& s, const TimedRelaxation& s
                        const SampleFn& sample) {
   if (!(spec.duration > 0) || !std::isfinite(spec.duration))
     throw std::invalid_argument("relax_for: the duration must be a positive number of seconds");
-  if (!(spec.every > 0) || !(spec.every <= spec.duration))
-    throw std::invalid_argument("relax_for: the sample period must lie in (0, duration]");
+  if (!(spec.every > 0) || !(spec.every <= spec.duration) || !(spec.duration / spec.every <= kMaxTimedSamples))
+    throw std::invalid_argument("relax_for: the sample period must lie in (0, duration] and give at most 1e7 samples");
   TimedOutcome out;
   const double t0 = e.time();
   const std::int64_t step0 = e.step_count();

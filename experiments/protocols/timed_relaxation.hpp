@@ -28,10 +28,15 @@ struct RelaxSample {
   double mean_z = 0;                ///< mean contact number without rattlers (the ledger's mean_z)
 };
 
+/// Most samples one timed relaxation may ask for (duration / every): far
+/// above any use (20 s at 1e-5 s is 2e6), low enough that a typo in the
+/// period is refused before it loops for hours or fills a disk.
+inline constexpr double kMaxTimedSamples = 1e7;
+
 /// How long to relax and how often to sample.
 struct TimedRelaxation {
   double duration = 0;  ///< simulated time to integrate [s] (> 0)
-  double every = 0;     ///< sample period [s] (0 < every <= duration)
+  double every = 0;     ///< sample period [s] (0 < every <= duration, duration / every <= kMaxTimedSamples)
 };
 
 /// How a timed relaxation ended.

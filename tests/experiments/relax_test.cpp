@@ -216,6 +216,7 @@ TEST_F(Relax, BadInputExitsTwoWithOneLine) {
       {"relax", ledger_.string(), "--step", "1", "--time", "nan", "--out", out},
       {"relax", ledger_.string(), "--step", "1", "--time", ok_time, "--every", "0", "--out", out},
       {"relax", ledger_.string(), "--step", "1", "--time", ok_time, "--every", "0.02", "--out", out},
+      {"relax", ledger_.string(), "--step", "1", "--time", ok_time, "--every", "1e-10", "--out", out},
       {"relax", ledger_.string(), "--step", "1", "--time", ok_time, "--out", (*tmp_ / "none" / "x.csv").string()},
       {"relax", ledger_.string(), "--step", "1", "--time", ok_time, "--out", tmp_->path().string()},
       {"relax", ledger_.string(), "--step", "1", "--time", ok_time, "--out", (ledger_ / "rows.csv").string()},
