@@ -382,7 +382,7 @@ void Engine::step(std::int64_t nsteps) {
     // With the active set, loads and contact events wake frozen grains
     // before the closing kick; the rest check wants full-step velocities.
     const bool rest_step = active && step_ % rest_every == 0;
-    if (active && wake_pass()) kern.refresh_active_lists(n);
+    if (active && wake_pass(rest_step)) kern.refresh_active_lists(n);
     const bool fuse = it + 1 < nsteps && step_ % check != 0 && !rest_step;
     // The next step's dt, from the half-step velocities (the closing kick
     // still uses this step's dt/2).

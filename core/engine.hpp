@@ -143,8 +143,10 @@ class Engine {
   bool held_frozen(std::size_t k, std::int32_t z) const;
   std::int32_t touching_contacts(std::size_t k) const;
   void sync_frozen();
-  bool wake_pass();
+  bool wake_pass(bool rest_step);
   void rest_check();
+  double kinetic_ratio(std::size_t k) const;
+  bool stirred() const;
   void freeze(std::size_t k);
   void wake(std::size_t k);
 

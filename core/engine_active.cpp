@@ -128,9 +128,31 @@ bool Engine::held_frozen(std::size_t k, std::int32_t z) const {
   return f <= reach * kn && tq <= reach * kt * r && f <= w && tq <= w * r;
 }
 
-bool Engine::wake_pass() {
+bool Engine::stirred() const {
+  const double limit = scene_.integration.active_set.avalanche_kinetic;
+  if (!(limit > 0.0)) return false;
+  // Serial, in storage order: the same sum for any thread count. A frozen
+  // grain adds zero; once per rest check it costs a fraction of a step.
+  double sum = 0.0;
+  const std::size_t n = state_.size();
+  for (std::size_t k = 0; k < n; ++k) sum += kinetic_ratio(k);
+  return n > 0 && sum > limit * static_cast<double>(n);
+}
+
+bool Engine::wake_pass(bool rest_step) {
   const GrainState& s = state_;
   bool woke = false;
+  if (rest_step && stirred()) {
+    // The avalanche guard: the whole packing moves, so frozen grains would
+    // stand in it as fixed obstacles; wake them all, before the closing kick
+    // as any wake.
+    for (std::size_t k = 0; k < s.size(); ++k)
+      if (activity_[k] == kFrozen) {
+        wake(k);
+        woke = true;
+      }
+    return woke;
+  }
   for (const std::uint32_t k : kernel_->gathered()) {
     if (activity_[k] != kFrozen) continue;
     // A moving neighbour loads it, or a contact event gave it a velocity.
@@ -147,6 +169,15 @@ bool Engine::wake_pass() {
 void Engine::rest_check() {
   const ActiveSet& a = scene_.integration.active_set;
   GrainState& s = state_;
+  if (stirred()) {
+    // No grain freezes while the guard holds; each run of rest checks starts
+    // again once the packing calms.
+    for (const std::uint32_t k : kernel_->moving()) {
+      activity_[k] = 0;
+      rest_anchor_[k] = s.position[k];
+    }
+    return;
+  }
   // Freezing marks the lists stale but leaves moving() as it is until the
   // next refresh, so this loop walks the list it started with.
   for (const std::uint32_t k : kernel_->moving()) {

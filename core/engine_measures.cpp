@@ -19,6 +19,14 @@ double rotational_energy(const GrainState& s, std::size_t k) {
 }
 }  // namespace
 
+double Engine::kinetic_ratio(std::size_t k) const {
+  const GrainState& s = state_;
+  double g = norm(effective_gravity(s.density[k]));
+  if (!(g > 0.0)) g = 9.81;  // zero gravity: use standard g as the scale
+  const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
+  return e / (s.mass[k] * g * s.radius[k]);
+}
+
 EngineDiagnostics Engine::diagnostics() const {
   EngineDiagnostics d;
   const GrainState& s = state_;
@@ -119,8 +127,7 @@ StabilityCertificate Engine::stability(const StabilityThresholds& t) const {
   for (std::size_t k = 0; k < n; ++k) {
     double g = norm(effective_gravity(s.density[k]));
     if (!(g > 0.0)) g = 9.81;  // zero gravity: use standard g as the scale
-    const double e = 0.5 * s.mass[k] * norm2(s.velocity[k]) + rotational_energy(s, k);
-    const double ratio = e / (s.mass[k] * g * s.radius[k]);
+    const double ratio = kinetic_ratio(k);
     ke_all += ratio;
     // A frozen grain within its wake bounds counts as balanced: its
     // unbalance is the sub-nanometre motion freezing denies it.

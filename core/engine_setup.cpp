@@ -255,6 +255,9 @@ void Engine::validate_scene() const {
   if (!(as.wake_force >= as.rest_force) || !std::isfinite(as.wake_force))
     bad("integration.active_set: wake_force must be a finite number >= rest_force, got " +
         number_text(as.wake_force));
+  if (!(as.avalanche_kinetic >= 0.0) || !std::isfinite(as.avalanche_kinetic))
+    bad("integration.active_set: avalanche_kinetic must be a finite number >= 0, got " +
+        number_text(as.avalanche_kinetic));
   if (as.check_steps < 1) bad("integration.active_set: check_steps must be >= 1");
   if (as.rest_checks < 1) bad("integration.active_set: rest_checks must be >= 1");
   for (const Wall& w : scene_.walls)

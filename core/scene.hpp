@@ -99,6 +99,14 @@ struct ActiveSet {
   /// freezing denies it, and the certificate counts it as balanced
   /// (Engine::held_frozen).
   double wake_force = 0.3;
+  /// The avalanche guard: at a rest check where the mean over all grains of
+  /// E_kin / (m g R) exceeds this, every frozen grain wakes and none
+  /// freezes, so a collapse that stirs the whole packing runs in full
+  /// dynamics until it calms (0: no guard). A removal's local settling stays
+  /// below 1e-4 (peaks of 1e-5 to 3e-5 on the ellipsoid proxy); removal 38
+  /// of that campaign, which the active set made three times larger without
+  /// the guard, passed 2e-4 within 7 ms (docs/physics.md, "The active set").
+  double avalanche_kinetic = 0.0;
   /// Steps between two rest checks of the moving grains (>= 1).
   std::int64_t check_steps = 100;
   /// Consecutive rest checks passed before a grain is frozen (>= 1).

@@ -308,6 +308,10 @@ std::vector<Field> config_fields(Config& c) {
                                          "(>= rest_force); it also wakes when |F_net| / (z k_n) exceeds "
                                          "rest_distance R",
                                          0, kInf),
+                                  number("avalanche_kinetic", a.avalanche_kinetic,
+                                         "mean E_kin / (m g R) over all grains above which every frozen grain "
+                                         "wakes and none freezes (the avalanche guard; 0: no guard)",
+                                         0, kInf),
                                   integer("check_steps", a.check_steps, "steps between two rest checks", 1,
                                           1'000'000'000),
                                   integer("rest_checks", a.rest_checks,
@@ -559,6 +563,8 @@ Config parse_stored_config(const std::string& json_text) {
   if (!has_key(j, {"integration", "adaptive", "enabled"})) c.integration.adaptive.enabled = false;
   if (!has_key(j, {"integration", "active_set", "enabled"})) c.integration.active_set.enabled = false;
   if (!has_key(j, {"preparation", "full_dynamics"})) c.preparation.full_dynamics = false;
+  // No avalanche guard before the key existed.
+  if (!has_key(j, {"integration", "active_set", "avalanche_kinetic"})) c.integration.active_set.avalanche_kinetic = 0;
   return c;
 }
 

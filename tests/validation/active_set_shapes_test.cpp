@@ -194,3 +194,32 @@ TEST(ActiveSetShapes, RestartThreadsAndTheAdaptiveStepGiveTheSameBits) {
 }
 
 }  // namespace jamlab::validation
+
+namespace jamlab::validation {
+
+TEST(ActiveSetShapes, WithNothingFrozenTheActivePassesGiveFullDynamicsBits) {
+  // The active set's passes over a list of every grain and every pair must
+  // be the full passes: needing a million rest checks, no grain freezes, so a
+  // tilted ellipsoid falling onto a layer, landing and rocking gives the
+  // bits of full dynamics, step for step.
+  const int side = 4;
+  Scene on = layer_scene(true, 1, side);
+  on.integration.active_set.rest_checks = 1'000'000;
+  Engine active(on, ellipsoid_layer_and_dropped(side, 0.002));
+  Engine full(layer_scene(false, 1, side), ellipsoid_layer_and_dropped(side, 0.002));
+  for (int c = 0; c < 40; ++c) {
+    active.step(200);
+    full.step(200);
+    ASSERT_EQ(active.frozen_count(), 0u);
+    const auto& a = active.grains();
+    const auto& f = full.grains();
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ(0, std::memcmp(&a.position[k], &f.position[k], sizeof(Vec3))) << "grain " << k << " chunk " << c;
+      ASSERT_EQ(0, std::memcmp(&a.velocity[k], &f.velocity[k], sizeof(Vec3))) << "grain " << k << " chunk " << c;
+      ASSERT_EQ(0, std::memcmp(&a.angular_velocity[k], &f.angular_velocity[k], sizeof(Vec3))) << "grain " << k;
+      ASSERT_EQ(0, std::memcmp(&a.orientation[k], &f.orientation[k], sizeof(a.orientation[k]))) << "grain " << k;
+    }
+  }
+}
+
+}  // namespace jamlab::validation

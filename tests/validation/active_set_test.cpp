@@ -204,12 +204,59 @@ TEST(ActiveSet, WithTheAdaptiveStepRestartAndThreadsGiveTheSameBits) {
   EXPECT_GT(whole.dt(), whole.base_dt());
 }
 
+TEST(ActiveSet, TheAvalancheGuardWakesEveryGrainAndFreezesNoneWhileThePackingIsStirred) {
+  // A frozen layer and a grain dropped 2 mm above it. Falling, the grain
+  // alone carries a kinetic mean over the 37 grains of v^2 / (2 g R) / 37,
+  // above 1e-6 once v > 2 mm/s (0.2 ms into the fall). With the guard at
+  // 1e-6 the first rest check of the fall wakes the whole layer, which the
+  // unguarded run keeps frozen until the grain lands 20 ms later; once the
+  // packing is quiet again both freeze and agree on where the grain rests.
+  const int side = 6;
+  Scene guarded = layer_scene(true, 1, side);
+  guarded.integration.active_set.avalanche_kinetic = 1e-6;
+  Engine with(guarded, resting_layer(side));
+  Engine without(layer_scene(true, 1, side), resting_layer(side));
+  step_until_frozen(with, 20000);
+  step_until_frozen(without, 20000);
+  ASSERT_EQ(with.frozen_count(), with.grains().size());
+  ASSERT_EQ(without.frozen_count(), without.grains().size());
+  with.add_grain(above_hollow(side, 0.002));
+  without.add_grain(above_hollow(side, 0.002));
+  const std::int64_t check = guarded.integration.active_set.check_steps;
+  with.step(3 * check);
+  without.step(3 * check);
+  const double v = std::fabs(with.grains().velocity.back().z);
+  ASSERT_GT(v * v / (2 * kG * kRadius) / 37.0, 1e-6);  // stirred, by the guard's measure
+  EXPECT_LT(v * v / (2 * kG * kRadius) / 37.0, 1e-2);  // and not yet landed
+  EXPECT_EQ(with.frozen_count(), 0u);
+  EXPECT_EQ(without.frozen_count(), static_cast<std::size_t>(side * side));
+  // The serial sum behind the guard: a second thread gives the same bits.
+  Scene two = guarded;
+  two.threads = 2;
+  Engine with2(two, with.checkpoint());
+  Engine with1(guarded, with.checkpoint());
+  with1.step(6000);
+  with2.step(6000);
+  expect_same_bits(with1.checkpoint(), with2.checkpoint());
+  // Quiet again: freezing resumes, and the grain rests where the unguarded
+  // run (which matches full dynamics to 1e-4 R, the test above) puts it.
+  step_until_frozen(with, 40000);
+  step_until_frozen(without, 40000);
+  EXPECT_EQ(with.frozen_count(), with.grains().size());
+  EXPECT_EQ(without.frozen_count(), without.grains().size());
+  EXPECT_LT(core::norm(with.grains().position.back() - without.grains().position.back()), 1e-4 * kRadius);
+  EXPECT_TRUE(with.stability().passed);
+}
+
 TEST(ActiveSet, ThresholdsOutOfRangeAreRejected) {
   Scene sc = layer_scene(true, 1, 2);
   sc.integration.active_set.wake_force = 0.5 * sc.integration.active_set.rest_force;
   EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
   sc = layer_scene(true, 1, 2);
   sc.integration.active_set.check_steps = 0;
+  EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
+  sc = layer_scene(true, 1, 2);
+  sc.integration.active_set.avalanche_kinetic = -1e-6;
   EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
 }
 
