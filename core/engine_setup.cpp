@@ -258,6 +258,9 @@ void Engine::validate_scene() const {
   if (!(as.avalanche_kinetic >= 0.0) || !std::isfinite(as.avalanche_kinetic))
     bad("integration.active_set: avalanche_kinetic must be a finite number >= 0, got " +
         number_text(as.avalanche_kinetic));
+  if (!(as.removal_wake_radii >= 0.0) || !std::isfinite(as.removal_wake_radii))
+    bad("integration.active_set: removal_wake_radii must be a finite number >= 0, got " +
+        number_text(as.removal_wake_radii));
   if (as.check_steps < 1) bad("integration.active_set: check_steps must be >= 1");
   if (as.rest_checks < 1) bad("integration.active_set: rest_checks must be >= 1");
   for (const Wall& w : scene_.walls)
@@ -306,6 +309,12 @@ void Engine::remove_grain(GrainId id) {
       if (other == n) continue;
       activity_[other] = 0;
       rest_anchor_[other] = state_.position[other];
+    }
+    const double reach = scene_.integration.active_set.removal_wake_radii * state_.radius[*idx];
+    for (std::size_t k = 0; k < n && reach > 0.0; ++k) {
+      if (norm(kernel_->min_image(state_.position[k] - state_.position[*idx])) > reach) continue;
+      activity_[k] = 0;
+      rest_anchor_[k] = state_.position[k];
     }
     activity_.erase(activity_.begin() + static_cast<std::ptrdiff_t>(*idx));
     rest_anchor_.erase(rest_anchor_.begin() + static_cast<std::ptrdiff_t>(*idx));

@@ -107,6 +107,11 @@ struct ActiveSet {
   /// of that campaign, which the active set made three times larger without
   /// the guard, passed 2e-4 within 7 ms (docs/physics.md, "The active set").
   double avalanche_kinetic = 0.0;
+  /// A removal wakes every grain whose centre lies within this many radii
+  /// of the removed grain's, as well as those it touched (0: only those it
+  /// touched). The far field then follows the removal's first elastic
+  /// response in full dynamics, until its rest checks freeze it again.
+  double removal_wake_radii = 0.0;
   /// Steps between two rest checks of the moving grains (>= 1).
   std::int64_t check_steps = 100;
   /// Consecutive rest checks passed before a grain is frozen (>= 1).

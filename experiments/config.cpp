@@ -312,6 +312,10 @@ std::vector<Field> config_fields(Config& c) {
                                          "mean E_kin / (m g R) over all grains above which every frozen grain "
                                          "wakes and none freezes (the avalanche guard; 0: no guard)",
                                          0, kInf),
+                                  number("removal_wake_radii", a.removal_wake_radii,
+                                         "a removal wakes every grain within this many radii of the removed "
+                                         "grain's centre, besides those it touched (0: only those)",
+                                         0, kInf),
                                   integer("check_steps", a.check_steps, "steps between two rest checks", 1,
                                           1'000'000'000),
                                   integer("rest_checks", a.rest_checks,
@@ -565,6 +569,7 @@ Config parse_stored_config(const std::string& json_text) {
   if (!has_key(j, {"preparation", "full_dynamics"})) c.preparation.full_dynamics = false;
   // No avalanche guard before the key existed.
   if (!has_key(j, {"integration", "active_set", "avalanche_kinetic"})) c.integration.active_set.avalanche_kinetic = 0;
+  if (!has_key(j, {"integration", "active_set", "removal_wake_radii"})) c.integration.active_set.removal_wake_radii = 0;
   return c;
 }
 

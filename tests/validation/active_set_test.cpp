@@ -248,6 +248,24 @@ TEST(ActiveSet, TheAvalancheGuardWakesEveryGrainAndFreezesNoneWhileThePackingIsS
   EXPECT_TRUE(with.stability().passed);
 }
 
+TEST(ActiveSet, ARemovalWakesTheGrainsWithinItsWakeRadius) {
+  // A frozen layer on a square lattice of spacing 2R: a grain's four lateral
+  // neighbours touch it (2R), the four diagonal ones do not (2.83R), the next
+  // ring is at 4R. Removing it wakes the four it touched; with
+  // removal_wake_radii = 3 the four diagonal ones too, and no more.
+  const int side = 6;
+  for (const double radii : {0.0, 3.0}) {
+    Scene sc = layer_scene(true, 1, side);
+    sc.integration.active_set.removal_wake_radii = radii;
+    Engine e(sc, resting_layer(side));
+    step_until_frozen(e, 20000);
+    ASSERT_EQ(e.frozen_count(), e.grains().size());
+    e.remove_grain(e.grains().id[side * (side / 2) + side / 2]);
+    SCOPED_TRACE("removal_wake_radii " + std::to_string(radii));
+    EXPECT_EQ(e.grains().size() - e.frozen_count(), radii > 0 ? 8u : 4u);
+  }
+}
+
 TEST(ActiveSet, ThresholdsOutOfRangeAreRejected) {
   Scene sc = layer_scene(true, 1, 2);
   sc.integration.active_set.wake_force = 0.5 * sc.integration.active_set.rest_force;
@@ -257,6 +275,9 @@ TEST(ActiveSet, ThresholdsOutOfRangeAreRejected) {
   EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
   sc = layer_scene(true, 1, 2);
   sc.integration.active_set.avalanche_kinetic = -1e-6;
+  EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
+  sc = layer_scene(true, 1, 2);
+  sc.integration.active_set.removal_wake_radii = -1.0;
   EXPECT_THROW(Engine(sc, resting_layer(2)), core::Error);
 }
 
