@@ -42,9 +42,10 @@ void print_what_if(std::int64_t k, const std::vector<std::string>& sets, const l
 /// With config overrides (`sets`) the replay is a what-if: the same parent
 /// and removal under another config (e.g. full dynamics for a step made with
 /// the active set), compared with the record measure by measure, not by hash.
+/// `threads` > 0 sets the thread count (results do not depend on it).
 int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64_t frames, const std::string& out,
-               bool quiet, const std::vector<std::string>& sets = {}) {
-  const Setup s = resolve(config_with(led, sets));
+               bool quiet, int threads, const std::vector<std::string>& sets = {}) {
+  const Setup s = resolve(config_with(led, sets, threads));
   const ledger::ReplayStart rs = led.replay_start(k, force || !sets.empty());
   if (!rs.same_build) spdlog::warn("{}", rs.build_note);
   auto engine = std::make_unique<core::Engine>(s.campaign, rs.parent_state);
@@ -86,12 +87,12 @@ struct ReplayArgs {
   std::vector<std::string> sets;
 };
 
-int verb_replay(const ReplayArgs& a, bool quiet) {
+int verb_replay(const ReplayArgs& a, int threads, bool quiet) {
   const ledger::Ledger led = open_intact(a.dir);
   if (a.step < 1 || a.step >= led.steps())
     throw Failure{kBadInput, "--step " + std::to_string(a.step) + ": replayable steps are 1.." +
                                  std::to_string(led.steps() - 1)};
-  return replay_one(led, a.step, a.force, a.frames, a.out, quiet, a.sets);
+  return replay_one(led, a.step, a.force, a.frames, a.out, quiet, threads, a.sets);
 }
 
 /// The options of `jamlab verify`.
@@ -100,7 +101,7 @@ struct VerifyArgs {
   bool force = false, repair = false;
 };
 
-int verb_verify(const VerifyArgs& a, bool quiet) {
+int verb_verify(const VerifyArgs& a, int threads, bool quiet) {
   const std::string& dir = a.dir;
   if (a.repair) {
     // index.h5 is derived: rebuild it from the step files under the writer
@@ -142,7 +143,7 @@ int verb_verify(const VerifyArgs& a, bool quiet) {
     if (first < 1 || last >= led.steps() || first > last)
       throw Failure{kBadInput, "--replay " + a.replay + ": steps must lie in 1.." + std::to_string(led.steps() - 1)};
     for (std::int64_t k = first; k <= last; ++k)
-      if (replay_one(led, k, a.force, 0, "", quiet) != kOk) rc = kRunFailed;
+      if (replay_one(led, k, a.force, 0, "", quiet, threads) != kOk) rc = kRunFailed;
   }
   return rc;
 }
@@ -213,7 +214,7 @@ void add_check_verbs(CLI::App& app, const Globals& g, Action& chosen) {
   replay->add_option("--set", r->sets,
                      "config override key=value (JSON value): replay the step under it and compare its measures "
                      "with the record (e.g. integration.active_set.enabled=false for full dynamics)");
-  replay->callback([r, &g, &chosen] { chosen = [r, &g] { return verb_replay(*r, g.quiet); }; });
+  replay->callback([r, &g, &chosen] { chosen = [r, &g] { return verb_replay(*r, g.threads, g.quiet); }; });
 
   auto v = std::make_shared<VerifyArgs>();
   auto* verify = app.add_subcommand("verify", "check integrity and the hash chain; optionally replay steps");
@@ -222,7 +223,7 @@ void add_check_verbs(CLI::App& app, const Globals& g, Action& chosen) {
   verify->add_flag("--force", v->force, "replay even across builds");
   verify->add_flag("--repair", v->repair,
                    "first rebuild the derived index.h5 from the step files (takes the writer lock, as resume does)");
-  verify->callback([v, &g, &chosen] { chosen = [v, &g] { return verb_verify(*v, g.quiet); }; });
+  verify->callback([v, &g, &chosen] { chosen = [v, &g] { return verb_verify(*v, g.threads, g.quiet); }; });
 
   struct InspectArgs {
     std::string dir;

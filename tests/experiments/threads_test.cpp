@@ -42,6 +42,14 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalLedgers) {
   EXPECT_GE(tables[0].back().grains, 256) << "too few grains for core to use threads";
   // Everything reproducible, state hashes and the step-hash chain included.
   EXPECT_EQ(table_difference(tables[0], tables[1]), "");
+  // replay and verify take --threads too: the 1-thread ledger's last step,
+  // re-executed at 2 threads, reproduces its recorded state hash.
+  const auto one = tmp / "t1.ledger";
+  const ChildResult rp = run_jamlab({"replay", one.string(), "--step", "2", "--threads", "2"}, tmp.path(), 140);
+  ASSERT_TRUE(rp.exited && rp.code == 0) << rp.describe();
+  EXPECT_NE(rp.out.find("reproduces state hash"), std::string::npos) << rp.out;
+  const ChildResult vf = run_jamlab({"verify", one.string(), "--replay", "1", "--threads", "2", "-q"}, tmp.path(), 140);
+  EXPECT_TRUE(vf.exited && vf.code == 0) << vf.describe();
 }
 
 }  // namespace
