@@ -73,6 +73,11 @@ struct Checkpoint {
   /// With `activity`: each grain's position when its current run of rest
   /// checks began [m] (the rest check measures its drift from there).
   std::vector<Vec3> rest_anchor;
+  /// With `activity`, in runs with non-spherical grains and
+  /// ActiveSet::rest_rotation: each grain's orientation when its current run
+  /// of rest checks began (the rest check bounds its turn since then).
+  /// Empty otherwise (those states keep their hashes).
+  std::vector<Quat> rest_orientation;
   /// True when the state has warm starts (some grain is non-spherical and touches).
   bool has_warm_starts() const { return !pair_warm.empty() || !wall_warm.empty(); }
   /// True when this state carries the lists of `presence`.

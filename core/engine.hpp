@@ -138,7 +138,10 @@ class Engine {
   void reset_energy_baseline();
   VelocityPredictor current_velocities() const;
   // The active set (engine_active.cpp).
-  void start_active_set(const std::vector<std::int32_t>& from, const std::vector<Vec3>& anchors, bool settled);
+  void start_active_set(const std::vector<std::int32_t>& from, const std::vector<Vec3>& anchors,
+                        const std::vector<Quat>& orientations, bool settled);
+  bool tracks_rotation() const;
+  void begin_rest_run(std::size_t k);
   bool at_rest(std::size_t k, bool with_drift) const;
   bool held_frozen(std::size_t k, std::int32_t z) const;
   std::int32_t touching_contacts(std::size_t k) const;
@@ -165,6 +168,7 @@ class Engine {
   // The active set's per-grain state (Checkpoint::activity); empty without it.
   std::vector<std::int32_t> activity_;
   std::vector<Vec3> rest_anchor_;  // Checkpoint::rest_anchor
+  std::vector<Quat> rest_orientation_;  // Checkpoint::rest_orientation; empty unless tracks_rotation()
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;

@@ -2,10 +2,12 @@
 // frozen, the rest check that freezes them and the wake pass that frees them.
 // Every decision reads one grain's own state and runs serially in storage
 // order, so the set is the same for any thread count and after a restart.
+#include <algorithm>
 #include <cmath>
 
 #include "core/engine.hpp"
 #include "core/force_kernel.hpp"
+#include "core/quat.hpp"
 
 namespace jamlab::core {
 
@@ -15,16 +17,45 @@ std::size_t Engine::frozen_count() const {
   return c;
 }
 
+bool Engine::tracks_rotation() const {
+  return scene_.integration.active_set.enabled && scene_.integration.active_set.rest_rotation && state_.has_shapes();
+}
+
+void Engine::begin_rest_run(std::size_t k) {
+  activity_[k] = 0;
+  rest_anchor_[k] = state_.position[k];
+  if (!rest_orientation_.empty()) rest_orientation_[k] = state_.orientation[k];
+}
+
+namespace {
+
+/// The angle [rad] of the rotation taking orientation `from` to `to`, from
+/// the vector part of their difference quaternion: asin keeps full relative
+/// precision for the micro-radian turns the rest check compares, where
+/// acos of the scalar part would lose half the digits.
+double turn_angle(const Quat& from, const Quat& to) {
+  const Quat d = conjugate(from) * to;
+  const double s = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+  return 2.0 * std::asin(std::min(1.0, s));
+}
+
+}  // namespace
+
 void Engine::start_active_set(const std::vector<std::int32_t>& from, const std::vector<Vec3>& anchors,
-                              bool settled) {
+                              const std::vector<Quat>& orientations, bool settled) {
   const std::size_t n = state_.size();
   if (!scene_.integration.active_set.enabled) {
     activity_.clear();
     rest_anchor_.clear();
+    rest_orientation_.clear();
     kernel_->frozen.clear();
     return;
   }
   activity_.assign(n, 0);
+  // A state without stored orientations (none tracked when it was written)
+  // starts every run of rest checks' turn from here.
+  rest_orientation_.clear();
+  if (tracks_rotation()) rest_orientation_ = orientations.size() == n ? orientations : state_.orientation;
   if (from.size() == n) {
     rest_anchor_ = anchors;
     for (std::size_t k = 0; k < n; ++k) {
@@ -57,6 +88,10 @@ bool Engine::at_rest(std::size_t k, bool with_drift) const {
   const double r = s.radius[k];
   const double w = a.rest_force * s.mass[k] * norm(effective_gravity(s.density[k]));
   if (with_drift && norm(kernel_->min_image(s.position[k] - rest_anchor_[k])) > a.rest_distance * r) return false;
+  // A turn by θ moves the tip of the bounding radius by θ R: the same bound.
+  if (with_drift && !rest_orientation_.empty() && !s.spherical(k) &&
+      turn_angle(rest_orientation_[k], s.orientation[k]) > a.rest_distance)
+    return false;
   return norm(s.velocity[k]) <= a.rest_speed && r * norm(s.angular_velocity[k]) <= a.rest_speed &&
          norm(s.force[k]) <= w && norm(s.torque[k]) <= w * r;
 }
@@ -93,8 +128,7 @@ void Engine::freeze(std::size_t k) {
 }
 
 void Engine::wake(std::size_t k) {
-  activity_[k] = 0;
-  rest_anchor_[k] = state_.position[k];
+  begin_rest_run(k);
   kernel_->frozen[k] = 0;
   kernel_->mark_active_stale();
 }
@@ -168,14 +202,10 @@ bool Engine::wake_pass(bool rest_step) {
 
 void Engine::rest_check() {
   const ActiveSet& a = scene_.integration.active_set;
-  GrainState& s = state_;
   if (stirred()) {
     // No grain freezes while the guard holds; each run of rest checks starts
     // again once the packing calms.
-    for (const std::uint32_t k : kernel_->moving()) {
-      activity_[k] = 0;
-      rest_anchor_[k] = s.position[k];
-    }
+    for (const std::uint32_t k : kernel_->moving()) begin_rest_run(k);
     return;
   }
   // Freezing marks the lists stale but leaves moving() as it is until the
@@ -183,8 +213,7 @@ void Engine::rest_check() {
   for (const std::uint32_t k : kernel_->moving()) {
     if (!at_rest(k, true)) {
       // The next run of rest checks measures the drift from here.
-      activity_[k] = 0;
-      rest_anchor_[k] = s.position[k];
+      begin_rest_run(k);
       continue;
     }
     if (++activity_[k] >= a.rest_checks) freeze(k);

@@ -139,7 +139,7 @@ Engine::Engine(const Scene& scene, const std::vector<GrainSpec>& grains) : scene
   }
   kernel_->rebuild(state_);
   kernel_->compute(state_, current_velocities(), dt_, false);
-  start_active_set({}, {}, false);
+  start_active_set({}, {}, {}, false);
   reset_energy_baseline();
 }
 
@@ -206,14 +206,16 @@ Engine::Engine(const Scene& scene, const Checkpoint& cp) : scene_(normalised(sce
   kernel_->compute(state_, current_velocities(), dt_, false);
   state_.force = std::move(f);
   state_.torque = std::move(t);
-  if ((!cp.activity.empty() && cp.activity.size() != n) || cp.rest_anchor.size() != cp.activity.size())
-    throw Error(ErrorKind::InvalidScene, "checkpoint activity and rest_anchor have " +
-                                             std::to_string(cp.activity.size()) + " and " +
-                                             std::to_string(cp.rest_anchor.size()) + " entries for " +
+  if ((!cp.activity.empty() && cp.activity.size() != n) || cp.rest_anchor.size() != cp.activity.size() ||
+      (!cp.rest_orientation.empty() && cp.rest_orientation.size() != cp.activity.size()))
+    throw Error(ErrorKind::InvalidScene, "checkpoint activity, rest_anchor and rest_orientation have " +
+                                             std::to_string(cp.activity.size()) + ", " +
+                                             std::to_string(cp.rest_anchor.size()) + " and " +
+                                             std::to_string(cp.rest_orientation.size()) + " entries for " +
                                              std::to_string(n) + " grains");
   // A stored state without the active set's history (a full-dynamics parent)
   // is a settled packing: what is at rest in it freezes at once.
-  start_active_set(cp.activity, cp.rest_anchor, true);
+  start_active_set(cp.activity, cp.rest_anchor, cp.rest_orientation, true);
   reset_energy_baseline();
 }
 
@@ -284,6 +286,11 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   if (!activity_.empty()) {  // a new grain moves
     activity_.push_back(0);
     rest_anchor_.push_back(state_.position.back());
+    // The first non-sphere of a sphere state starts the orientation record.
+    if (tracks_rotation() && rest_orientation_.size() + 1 == state_.size())
+      rest_orientation_.push_back(state_.orientation.back());
+    else if (tracks_rotation())
+      rest_orientation_ = state_.orientation;
   }
   kernel_->append_grain(n);
   refresh_derived();
@@ -307,17 +314,17 @@ void Engine::remove_grain(GrainId id) {
       if (!(pl.flags[p] & kTouching)) continue;
       const std::size_t other = pl.i[p] == *idx ? pl.j[p] : pl.j[p] == *idx ? pl.i[p] : n;
       if (other == n) continue;
-      activity_[other] = 0;
-      rest_anchor_[other] = state_.position[other];
+      begin_rest_run(other);
     }
     const double reach = scene_.integration.active_set.removal_wake_radii * state_.radius[*idx];
     for (std::size_t k = 0; k < n && reach > 0.0; ++k) {
       if (norm(kernel_->min_image(state_.position[k] - state_.position[*idx])) > reach) continue;
-      activity_[k] = 0;
-      rest_anchor_[k] = state_.position[k];
+      begin_rest_run(k);
     }
     activity_.erase(activity_.begin() + static_cast<std::ptrdiff_t>(*idx));
     rest_anchor_.erase(rest_anchor_.begin() + static_cast<std::ptrdiff_t>(*idx));
+    if (!rest_orientation_.empty())
+      rest_orientation_.erase(rest_orientation_.begin() + static_cast<std::ptrdiff_t>(*idx));
   }
   state_.erase(*idx);
   kernel_->erase_grain(*idx, n);
@@ -340,6 +347,7 @@ Checkpoint Engine::checkpoint() const {
   cp.next_id = next_id_;
   cp.activity = activity_;
   cp.rest_anchor = rest_anchor_;
+  cp.rest_orientation = rest_orientation_;
   const auto& pl = kernel_->pairs;
   for (std::size_t p = 0; p < pl.size(); ++p) {
     if (pl.spring[p] == Vec3{}) continue;

@@ -104,14 +104,20 @@ struct ActiveSet {
   /// freezes, so a collapse that stirs the whole packing runs in full
   /// dynamics until it calms (0: no guard). A removal's local settling stays
   /// below 1e-4 (peaks of 1e-5 to 3e-5 on the ellipsoid proxy); removal 38
-  /// of that campaign, which the active set made three times larger without
-  /// the guard, passed 2e-4 within 7 ms (docs/physics.md, "The active set").
+  /// of that campaign, a collapse of the whole packing, passed 2e-4 within
+  /// 7 ms (docs/physics.md, "The active set").
   double avalanche_kinetic = 0.0;
   /// A removal wakes every grain whose centre lies within this many radii
   /// of the removed grain's, as well as those it touched (0: only those it
   /// touched). The far field then follows the removal's first elastic
   /// response in full dynamics, until its rest checks freeze it again.
   double removal_wake_radii = 0.0;
+  /// A non-spherical grain is at rest at a check only if it has also turned
+  /// by at most rest_distance radians since its run of rest checks began, so
+  /// the tip of its bounding radius drifts no further than its centre may
+  /// (a slow rotation below rest_speed / R would otherwise freeze mid-turn).
+  /// Spheres are not affected: their orientation is not integrated.
+  bool rest_rotation = true;
   /// Steps between two rest checks of the moving grains (>= 1).
   std::int64_t check_steps = 100;
   /// Consecutive rest checks passed before a grain is frozen (>= 1).

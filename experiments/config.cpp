@@ -316,6 +316,9 @@ std::vector<Field> config_fields(Config& c) {
                                          "a removal wakes every grain within this many radii of the removed "
                                          "grain's centre, besides those it touched (0: only those)",
                                          0, kInf),
+                                  boolean("rest_rotation", a.rest_rotation,
+                                          "a non-sphere is at rest only if it also turned by at most "
+                                          "rest_distance rad since its run of rest checks began"),
                                   integer("check_steps", a.check_steps, "steps between two rest checks", 1,
                                           1'000'000'000),
                                   integer("rest_checks", a.rest_checks,
@@ -570,6 +573,8 @@ Config parse_stored_config(const std::string& json_text) {
   // No avalanche guard before the key existed.
   if (!has_key(j, {"integration", "active_set", "avalanche_kinetic"})) c.integration.active_set.avalanche_kinetic = 0;
   if (!has_key(j, {"integration", "active_set", "removal_wake_radii"})) c.integration.active_set.removal_wake_radii = 0;
+  // The rest check bounded a non-sphere's drift but not its turn.
+  if (!has_key(j, {"integration", "active_set", "rest_rotation"})) c.integration.active_set.rest_rotation = false;
   return c;
 }
 

@@ -60,6 +60,7 @@ void validate_checkpoint(const core::Checkpoint& cp) {
   if (!cp.activity.empty()) {
     same(cp.activity.size(), "activity");
     same(cp.rest_anchor.size(), "rest_anchor");
+    if (!cp.rest_orientation.empty()) same(cp.rest_orientation.size(), "rest_orientation");
   }
 }
 

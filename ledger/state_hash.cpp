@@ -68,6 +68,10 @@ void for_each_field(const core::Checkpoint& cp, F&& f) {
   if (!cp.activity.empty()) {
     f("activity", cp.activity.size(), [&](ByteWriter& w, std::size_t k) { w.put(cp.activity[k]); });
     f("rest_anchor", cp.rest_anchor.size(), [&](ByteWriter& w, std::size_t k) { w.put(cp.rest_anchor[k]); });
+    // Only runs that bound the turn of non-spheres carry it.
+    if (!cp.rest_orientation.empty())
+      f("rest_orientation", cp.rest_orientation.size(),
+        [&](ByteWriter& w, std::size_t k) { w.put(cp.rest_orientation[k]); });
   }
 }
 }  // namespace

@@ -273,6 +273,9 @@ void write_step_file(const std::filesystem::path& p, const core::Checkpoint& cp,
       if (!cp.activity.empty()) {
         h5::write_array(r.get(), "activity", Type::I32, cp.activity.data(), {n});
         h5::write_array(r.get(), "rest_anchor", Type::F64, cp.rest_anchor.data(), {n, 3});
+        if (!cp.rest_orientation.empty())
+          h5::write_array(r.get(), "rest_orientation", file_type<core::Quat>(), cp.rest_orientation.data(),
+                          restart_dims<core::Quat>(n));
       }
       // The contact lists: a group each, with the key columns (ids (M, 2), or
       // id (W) and wall (W)) and the vector column (M, 3).
@@ -431,6 +434,11 @@ StepData read_step_file(const std::filesystem::path& p, const std::string& displ
         if (a < core::kFrozen) throw h5::Failure(ro + "/activity", "entries must be >= -1");
       cp.rest_anchor.resize(n);
       h5::read_array(r.get(), "rest_anchor", Type::F64, cp.rest_anchor.data(), {n, 3}, ro + "/rest_anchor");
+      if (h5::exists(r.get(), "rest_orientation")) {
+        cp.rest_orientation.resize(n);
+        h5::read_array(r.get(), "rest_orientation", file_type<core::Quat>(), cp.rest_orientation.data(),
+                       restart_dims<core::Quat>(n), ro + "/rest_orientation");
+      }
     }
 
     core::for_each_restart_list(cp, [&](const core::RestartList& list, auto& v, auto vector) {

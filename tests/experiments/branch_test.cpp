@@ -234,6 +234,25 @@ TEST(StoredConfig, KeysNewerThanTheLedgerKeepTheOldRule) {
   j["stability"].erase("free_force_ratio");
   EXPECT_EQ(experiments::parse_stored_config(j.dump()).stability.free_force_ratio, 0.02);
   EXPECT_EQ(experiments::parse_config(j.dump()).stability.free_force_ratio, 0.1);
+  // The active set's later keys: no guard, no wake radius, no turn bound
+  // before they existed; a fresh config gets the documented defaults.
+  j["integration"]["active_set"]["avalanche_kinetic"] = 1e-4;
+  j["integration"]["active_set"]["removal_wake_radii"] = 6.0;
+  j["integration"]["active_set"]["rest_rotation"] = true;
+  const auto named = experiments::parse_stored_config(j.dump()).integration.active_set;
+  EXPECT_EQ(named.avalanche_kinetic, 1e-4);
+  EXPECT_EQ(named.removal_wake_radii, 6.0);
+  EXPECT_TRUE(named.rest_rotation);
+  for (const char* key : {"avalanche_kinetic", "removal_wake_radii", "rest_rotation"})
+    j["integration"]["active_set"].erase(key);
+  const auto old = experiments::parse_stored_config(j.dump()).integration.active_set;
+  EXPECT_EQ(old.avalanche_kinetic, 0.0);
+  EXPECT_EQ(old.removal_wake_radii, 0.0);
+  EXPECT_FALSE(old.rest_rotation);
+  const auto fresh = experiments::parse_config(j.dump()).integration.active_set;
+  EXPECT_EQ(fresh.avalanche_kinetic, 0.0);
+  EXPECT_EQ(fresh.removal_wake_radii, 0.0);
+  EXPECT_TRUE(fresh.rest_rotation);
 }
 
 /// The cost levers default on for sphere scenes where a config does not name

@@ -55,7 +55,7 @@ TEST(EngineRestart, CheckpointLayoutIsTheOneTheLedgerStores) {
   // canonical bytes in ledger/state_hash.cpp) before the new member is lost
   // on restart.
   EXPECT_EQ(sizeof(core::GrainState), 16 * sizeof(std::vector<double>));
-  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 6 * sizeof(std::vector<double>) + 5 * 8);
+  EXPECT_EQ(sizeof(core::Checkpoint), sizeof(core::GrainState) + 7 * sizeof(std::vector<double>) + 5 * 8);
   EXPECT_EQ(sizeof(core::PairSpring), 16 + sizeof(core::Vec3));
   EXPECT_EQ(sizeof(core::WallSpring), 16 + sizeof(core::Vec3));
 }
@@ -140,6 +140,42 @@ TEST(EngineRestart, EllipsoidStateContinuesBitForBit) {
   restored.step(2000);
   EXPECT_EQ(first_difference(engine.checkpoint(), restored.checkpoint()), "")
       << "a superellipsoid checkpoint restored from the ledger must continue exactly";
+}
+
+TEST(EngineRestart, EllipsoidActiveSetStateCarriesItsTurnAnchors) {
+  // With the active set on shaped grains the state holds each grain's
+  // orientation when its run of rest checks began (ActiveSet::rest_rotation):
+  // it goes through the ledger, is hashed, and the restored engine
+  // continues exactly; with rest_rotation off the state carries none.
+  TempDir tmp;
+  Scene s;
+  s.spec.grains = 60;
+  s.spec.semi_axes = {0.0035, 0.0035, 0.005};
+  s.spec.exponent = 2.5;
+  s.scene.integration.active_set.enabled = true;
+  core::Engine engine(s.scene, experiments::insertion_lattice(s.spec));
+  for (int c = 0; c < 300 && engine.frozen_count() < 5; ++c) engine.step(1000);
+  ASSERT_GE(engine.frozen_count(), 5u) << "want frozen grains in the state";
+  const auto cp = engine.checkpoint();
+  ASSERT_EQ(cp.rest_orientation.size(), cp.grains.size());
+  auto led = Ledger::create(tmp / "e.ledger", sample_config(), Provenance::current(1), cp, sample_record(0));
+  const auto back = led.read_state(0);
+  ASSERT_EQ(back.rest_orientation.size(), cp.rest_orientation.size());
+  EXPECT_EQ(first_difference(cp, back), "");
+  EXPECT_EQ(state_hash(cp).hex(), state_hash(back).hex());
+  core::Checkpoint without = cp;
+  without.rest_orientation.clear();
+  EXPECT_NE(state_hash(cp).hex(), state_hash(without).hex());
+  core::Engine restored(s.scene, back);
+  engine.step(2000);
+  restored.step(2000);
+  EXPECT_EQ(first_difference(engine.checkpoint(), restored.checkpoint()), "");
+
+  s.scene.integration.active_set.rest_rotation = false;
+  core::Engine off(s.scene, experiments::insertion_lattice(s.spec));
+  off.step(1000);
+  EXPECT_TRUE(off.checkpoint().rest_orientation.empty());
+  EXPECT_FALSE(off.checkpoint().rest_anchor.empty());
 }
 
 }  // namespace

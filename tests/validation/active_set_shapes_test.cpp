@@ -223,3 +223,46 @@ TEST(ActiveSetShapes, WithNothingFrozenTheActivePassesGiveFullDynamicsBits) {
 }
 
 }  // namespace jamlab::validation
+
+namespace jamlab::validation {
+
+/// A lone grain in free space (no gravity, no walls) spinning about its body
+/// x axis at R|ω| = rest_speed / 2, with the active set on and rest_distance
+/// set `bound_factor` times the turn θ₄ = |ω| · 400 dt it makes by the fourth
+/// rest check (check_steps 100, rest_checks 4); returns whether it froze
+/// within 4000 steps. Force and torque are exactly zero and the speed bound
+/// holds, so only the turn bound can keep it moving.
+static bool spinning_grain_freezes(bool ellipsoid, bool rest_rotation, double bound_factor) {
+  Scene sc;
+  sc.law.kn = kStiffness;
+  sc.gravity = Vec3{0, 0, 0};
+  sc.walls = {};
+  sc.parallel_min_grains = 1;
+  sc.integration.active_set.enabled = true;
+  sc.integration.active_set.rest_rotation = rest_rotation;
+  GrainSpec g;
+  g.radius = kRadius;
+  // Triaxial, so a turn about x moves its surface.
+  if (ellipsoid) g.semi_axes = {kRadius, 0.8 * kRadius, 0.6 * kRadius};
+  const double omega = 0.5 * sc.integration.active_set.rest_speed / kRadius;
+  g.angular_velocity = Vec3{omega, 0, 0};
+  // dt from the scene alone (the grain's mass and k_n): a throwaway engine.
+  const double dt = Engine(sc, std::vector<GrainSpec>{g}).dt();
+  sc.integration.active_set.rest_distance = bound_factor * omega * 400.0 * dt;
+  Engine e(sc, std::vector<GrainSpec>{g});
+  for (int c = 0; c < 40 && e.frozen_count() == 0; ++c) e.step(100);
+  return e.frozen_count() == 1;
+}
+
+TEST(ActiveSetShapes, AGrainTurningFurtherThanTheRestDistanceDoesNotFreeze) {
+  // The turn bound is the drift bound in radians: just above θ₄ the
+  // spinning ellipsoid freezes at the fourth check, just below it never does
+  // (each run of checks restarts at the fourth), unless the bound is off.
+  EXPECT_TRUE(spinning_grain_freezes(true, true, 1.02));
+  EXPECT_FALSE(spinning_grain_freezes(true, true, 0.98));
+  EXPECT_TRUE(spinning_grain_freezes(true, false, 0.98));
+  // A sphere's orientation is not integrated: its spin is bounded by rest_speed only.
+  EXPECT_TRUE(spinning_grain_freezes(false, true, 0.98));
+}
+
+}  // namespace jamlab::validation

@@ -113,6 +113,9 @@ inline void expect_same_bits(const core::Checkpoint& a, const core::Checkpoint& 
   ASSERT_EQ(a.rest_anchor.size(), b.rest_anchor.size());
   for (std::size_t k = 0; k < a.rest_anchor.size(); ++k)
     EXPECT_EQ(0, std::memcmp(&a.rest_anchor[k], &b.rest_anchor[k], sizeof(Vec3))) << "anchor " << k;
+  ASSERT_EQ(a.rest_orientation.size(), b.rest_orientation.size());
+  for (std::size_t k = 0; k < a.rest_orientation.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(&a.rest_orientation[k], &b.rest_orientation[k], sizeof(core::Quat))) << "turn anchor " << k;
   EXPECT_EQ(a.pair_springs, b.pair_springs);
   EXPECT_EQ(a.wall_springs, b.wall_springs);
   // Orientations and the narrow phase's warm starts (shaped grains; spheres
