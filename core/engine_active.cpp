@@ -52,8 +52,11 @@ void Engine::start_active_set(const std::vector<std::int32_t>& from, const std::
     return;
   }
   activity_.assign(n, 0);
-  // A state without stored orientations (none tracked when it was written)
-  // starts every run of rest checks' turn from here.
+  // A state without stored orientations (none tracked when it was written,
+  // e.g. a ledger from before the bound branched with rest_rotation on)
+  // starts every run of rest checks' turn from here, while the drift keeps
+  // its stored anchors; deterministic, since every restore of that state
+  // takes this path.
   rest_orientation_.clear();
   if (tracks_rotation()) rest_orientation_ = orientations.size() == n ? orientations : state_.orientation;
   if (from.size() == n) {

@@ -286,11 +286,12 @@ GrainId Engine::add_grain(const GrainSpec& spec) {
   if (!activity_.empty()) {  // a new grain moves
     activity_.push_back(0);
     rest_anchor_.push_back(state_.position.back());
-    // The first non-sphere of a sphere state starts the orientation record.
-    if (tracks_rotation() && rest_orientation_.size() + 1 == state_.size())
-      rest_orientation_.push_back(state_.orientation.back());
-    else if (tracks_rotation())
-      rest_orientation_ = state_.orientation;
+    if (tracks_rotation()) {
+      // The first non-sphere of a sphere state starts the orientation record
+      // (every grain's run of checks turns from here); otherwise one more entry.
+      if (rest_orientation_.empty()) rest_orientation_ = state_.orientation;
+      else rest_orientation_.push_back(state_.orientation.back());
+    }
   }
   kernel_->append_grain(n);
   refresh_derived();

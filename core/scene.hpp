@@ -73,7 +73,8 @@ struct AdaptiveStep {
 /// frozen, neither integrated nor their mutual contacts evaluated, until a
 /// force from a moving neighbour or a contact event wakes them. Off in a
 /// core::Scene; jamlab's configs turn it on for sphere scenes
-/// (experiments/config.cpp). Sphere scenes only. The thresholds are the
+/// (experiments/config.cpp) and leave it off for superellipsoids unless a
+/// config names it. The thresholds are the
 /// fastest setting of docs/benchmarks.md's sweep whose outcome stays within
 /// the scatter of full dynamics itself ("The speed–accuracy sweep").
 struct ActiveSet {

@@ -61,6 +61,8 @@ void validate_checkpoint(const core::Checkpoint& cp) {
     same(cp.activity.size(), "activity");
     same(cp.rest_anchor.size(), "rest_anchor");
     if (!cp.rest_orientation.empty()) same(cp.rest_orientation.size(), "rest_orientation");
+  } else if (!cp.rest_orientation.empty()) {
+    throw Error(ErrorKind::Usage, "checkpoint field rest_orientation is filled without activity");
   }
 }
 

@@ -48,6 +48,7 @@ TEST(Threads, OneAndTwoThreadsWriteIdenticalLedgers) {
   const ChildResult rp = run_jamlab({"replay", one.string(), "--step", "2", "--threads", "2"}, tmp.path(), 140);
   ASSERT_TRUE(rp.exited && rp.code == 0) << rp.describe();
   EXPECT_NE(rp.out.find("reproduces state hash"), std::string::npos) << rp.out;
+  EXPECT_NE(rp.out.find("replaying step 2 at 2 threads"), std::string::npos) << rp.out;  // the log is on stdout
   const ChildResult vf = run_jamlab({"verify", one.string(), "--replay", "1", "--threads", "2", "-q"}, tmp.path(), 140);
   EXPECT_TRUE(vf.exited && vf.code == 0) << vf.describe();
 }

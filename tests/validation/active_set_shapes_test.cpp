@@ -240,6 +240,9 @@ static bool spinning_grain_freezes(bool ellipsoid, bool rest_rotation, double bo
   sc.parallel_min_grains = 1;
   sc.integration.active_set.enabled = true;
   sc.integration.active_set.rest_rotation = rest_rotation;
+  sc.integration.active_set.check_steps = 100;  // θ₄ below assumes these
+  sc.integration.active_set.rest_checks = 4;
+  sc.integration.adaptive.enabled = false;
   GrainSpec g;
   g.radius = kRadius;
   // Triaxial, so a turn about x moves its surface.
@@ -252,6 +255,30 @@ static bool spinning_grain_freezes(bool ellipsoid, bool rest_rotation, double bo
   Engine e(sc, std::vector<GrainSpec>{g});
   for (int c = 0; c < 40 && e.frozen_count() == 0; ++c) e.step(100);
   return e.frozen_count() == 1;
+}
+
+TEST(ActiveSetShapes, TurnAnchorsFollowAddedAndRemovedGrainsAndRestartExactly) {
+  // A frozen sphere layer has no orientations to track; the first ellipsoid
+  // added starts the record for every grain, a removal drops its entry,
+  // and a restart from the checkpoint continues bit for bit.
+  const int side = 4;
+  const Scene sc = layer_scene(true, 1, side);
+  Engine e(sc, resting_layer(side));
+  step_until_frozen(e, 20000);
+  ASSERT_EQ(e.frozen_count(), e.grains().size());
+  EXPECT_TRUE(e.checkpoint().rest_orientation.empty());
+  GrainSpec d = above_hollow(side, 0.0005);
+  d.semi_axes = {kRadius, kRadius, kHalfHeight};
+  d.orientation = core::axis_angle(Vec3{1, 0, 0}, 0.4);
+  e.add_grain(d);
+  ASSERT_EQ(e.checkpoint().rest_orientation.size(), e.grains().size());
+  e.step(3000);  // it falls and lands, waking the layer
+  e.remove_grain(e.grains().id[0]);
+  ASSERT_EQ(e.checkpoint().rest_orientation.size(), e.grains().size());
+  Engine restored(sc, e.checkpoint());
+  e.step(3000);
+  restored.step(3000);
+  expect_same_bits(e.checkpoint(), restored.checkpoint());
 }
 
 TEST(ActiveSetShapes, AGrainTurningFurtherThanTheRestDistanceDoesNotFreeze) {
