@@ -26,9 +26,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int verb_analyse(const std::string& dir, const std::string& range, bool full, bool quiet) {
+int verb_analyse(const std::string& dir, const std::string& range, bool full, int threads, bool quiet) {
   const ledger::Ledger led = open_intact(dir);
-  const Setup setup = resolve(config_of(led, 0));
+  const Setup setup = resolve(config_of(led, threads));
   const auto [a, b] = parse_range(range.empty() ? "all" : range, led.steps(), "--steps", 0);
   if (a < 0 || b >= led.steps() || a > b)
     throw Failure{kBadInput, "--steps " + range + ": steps must lie in 0.." + std::to_string(led.steps() - 1)};
@@ -159,7 +159,7 @@ int verb_render(const PictureArgs& a, int threads, bool quiet) {
   check_out_folder(out);
   const auto povray = find_program("povray", "JAMLAB_POVRAY");
   if (!povray) throw Failure{kRunFailed, "povray not found: cannot render (install povray; `export` writes the scene)"};
-  const Setup setup = resolve(config_of(led, 0));
+  const Setup setup = resolve(config_of(led, threads));
   render::SceneInput in;
   try {
     in = render::scene_input(led, k, setup, o.colour);
@@ -174,7 +174,7 @@ int verb_render(const PictureArgs& a, int threads, bool quiet) {
   return kOk;
 }
 
-int verb_export(const PictureArgs& a, bool quiet) {
+int verb_export(const PictureArgs& a, int threads, bool quiet) {
   const render::RenderOptions o = render_options(a);
   exporting::Format f;
   try {
@@ -185,7 +185,7 @@ int verb_export(const PictureArgs& a, bool quiet) {
   const ledger::Ledger led = open_at_step(a.dir, a.step);
   check_out_folder(a.out);
   try {
-    exporting::export_step(led, a.step, resolve(config_of(led, 0)), f, a.out, o);
+    exporting::export_step(led, a.step, resolve(config_of(led, threads)), f, a.out, o);
   } catch (const std::invalid_argument& e) {
     throw Failure{kBadInput, e.what()};
   }
@@ -207,7 +207,7 @@ void add_output_verbs(CLI::App& app, const Globals& g, Action& chosen) {
   analyse->add_option("--steps", an->steps, "all (default), K or K-L");
   analyse->add_flag("--full", an->full, "also write every measure (Voronoi, rattlers, wall contacts, z histogram, S2) to analysis/full_measures.csv");
   analyse->callback([an, &g, &chosen] {
-    chosen = [an, &g] { return verb_analyse(an->dir, an->steps, an->full, g.quiet); };
+    chosen = [an, &g] { return verb_analyse(an->dir, an->steps, an->full, g.threads, g.quiet); };
   });
 
   struct ReportArgs {
@@ -243,7 +243,7 @@ void add_output_verbs(CLI::App& app, const Globals& g, Action& chosen) {
   exp->add_option("--out", ex->out, "output file")->required();
   exp->add_option("--color", ex->colour, "pov: colour by z, displacement or height")->capture_default_str();
   exp->add_flag("--cutaway", ex->cutaway, "pov: remove the front half (y < 0)");
-  exp->callback([ex, &g, &chosen] { chosen = [ex, &g] { return verb_export(*ex, g.quiet); }; });
+  exp->callback([ex, &g, &chosen] { chosen = [ex, &g] { return verb_export(*ex, g.threads, g.quiet); }; });
 }
 
 }  // namespace jamlab::experiments::cli
