@@ -48,7 +48,8 @@ int replay_one(const ledger::Ledger& led, std::int64_t k, bool force, std::int64
   const Setup s = resolve(config_with(led, sets, threads));
   const ledger::ReplayStart rs = led.replay_start(k, force || !sets.empty());
   if (!rs.same_build) spdlog::warn("{}", rs.build_note);
-  if (s.campaign.threads > 0) spdlog::info("replaying step {} at {} threads", k, s.campaign.threads);
+  if (s.campaign.threads > 0)
+    spdlog::info("replaying step {} at {} thread{}", k, s.campaign.threads, s.campaign.threads == 1 ? "" : "s");
   else spdlog::info("replaying step {} at OpenMP's default thread count", k);
   auto engine = std::make_unique<core::Engine>(s.campaign, rs.parent_state);
   std::unique_ptr<ledger::FrameWriter> writer;

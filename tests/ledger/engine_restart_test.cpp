@@ -24,6 +24,15 @@ struct Scene {
   }
 };
 
+/// The same cylinder with 60 prolate superellipsoids (m = 2.5).
+Scene shaped_scene() {
+  Scene s;
+  s.spec.grains = 60;
+  s.spec.semi_axes = {0.0035, 0.0035, 0.005};
+  s.spec.exponent = 2.5;
+  return s;
+}
+
 TEST(EngineRestart, RestoredStateContinuesBitForBit) {
   TempDir tmp;
   const Scene s;
@@ -121,10 +130,7 @@ TEST(EngineRestart, EllipsoidStateContinuesBitForBit) {
   // Shapes, orientations and the narrow phase's warm starts go through the
   // ledger: a restored superellipsoid packing continues exactly.
   TempDir tmp;
-  Scene s;
-  s.spec.grains = 60;
-  s.spec.semi_axes = {0.0035, 0.0035, 0.005};
-  s.spec.exponent = 2.5;
+  Scene s = shaped_scene();
   core::Engine engine(s.scene, experiments::insertion_lattice(s.spec));
   engine.step(30000);  // grains landed on each other: touching shaped contacts exist
   const auto cp = engine.checkpoint();
@@ -148,10 +154,7 @@ TEST(EngineRestart, EllipsoidActiveSetStateCarriesItsTurnAnchors) {
   // it goes through the ledger, is hashed, and the restored engine
   // continues exactly; with rest_rotation off the state carries none.
   TempDir tmp;
-  Scene s;
-  s.spec.grains = 60;
-  s.spec.semi_axes = {0.0035, 0.0035, 0.005};
-  s.spec.exponent = 2.5;
+  Scene s = shaped_scene();
   s.scene.integration.active_set.enabled = true;
   core::Engine engine(s.scene, experiments::insertion_lattice(s.spec));
   for (int c = 0; c < 300 && engine.frozen_count() < 5; ++c) engine.step(1000);
