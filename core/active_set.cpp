@@ -46,13 +46,14 @@ void ForceKernel::note_rest_sums() {
 }
 
 double ForceKernel::sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
-                                        std::int64_t& touching_out) {
+                                        bool track, std::int64_t& touching_out) {
   const std::size_t nl = live_pairs_.size();
   const std::uint32_t* const live = live_pairs_.data();
   const std::uint8_t* const fz = frozen.data();
   double worst = 0.0;
   std::int64_t touching = 0;
   bool settled = false;
+  double closing = 0.0;
 #pragma omp parallel if (par)
   {
     const SpherePairView v = sphere_pair_view(s, pred.v_eval, pred.w_eval, pred.im, dt, true);
@@ -62,28 +63,44 @@ double ForceKernel::sphere_pairs_active(GrainState& s, const VelocityPredictor& 
     SpherePairView at_rest = v;
     at_rest.update = false;
     at_rest.corrections = false;
-#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching) reduction(|| : settled)
-    for (std::size_t e = 0; e < nl; ++e) {
-      const std::size_t p = live[e];
+    // One pair; a pair of two frozen grains closes at zero speed, so it is
+    // left out of the closing speed as the engine's scan leaves it out.
+    auto one = [&](std::size_t p, auto with_closing, double& delta, double& c, bool& settled_here) {
       const bool rest = fz[v.i[p]] && fz[v.j[p]];
-      double delta = 0.0;
-      const bool touches = rest ? sphere_pair<false>(at_rest, p, delta) : sphere_pair<false>(v, p, delta);
+      const bool touches = rest ? sphere_pair<false>(at_rest, p, delta)
+                                : sphere_pair<false, decltype(with_closing)::value>(v, p, delta, c);
       if (rest) {
         v.flags[p] |= kSettled;
-        settled = true;
+        settled_here = true;
       }
-      if (!touches) continue;
-      ++touching;
-      worst = std::max(worst, delta);
+      return touches;
+    };
+    if (track) {
+#pragma omp for schedule(static) reduction(max : worst, closing) reduction(+ : touching) reduction(|| : settled)
+      for (std::size_t e = 0; e < nl; ++e) {
+        double delta = 0.0;
+        if (!one(live[e], std::true_type{}, delta, closing, settled)) continue;
+        ++touching;
+        worst = std::max(worst, delta);
+      }
+    } else {
+#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching) reduction(|| : settled)
+      for (std::size_t e = 0; e < nl; ++e) {
+        double delta = 0.0, unused = 0.0;
+        if (!one(live[e], std::false_type{}, delta, unused, settled)) continue;
+        ++touching;
+        worst = std::max(worst, delta);
+      }
     }
   }
+  closing_ = std::max(closing_, closing);
   if (settled) active_stale_ = true;  // the settled pairs leave the lists
   touching_out = touching;
   return worst;
 }
 
 double ForceKernel::sphere_gather_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
-                                         bool sparse) {
+                                         bool track, bool sparse) {
   const std::size_t ng = gathered_.size();
   const std::uint32_t* const list = gathered_.data();
   const std::uint8_t* const fz = frozen.data();
@@ -91,14 +108,14 @@ double ForceKernel::sphere_gather_active(GrainState& s, const VelocityPredictor&
   const Vec3* const we = pred.w_eval;
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
-  double worst = 0.0;
+  double worst = 0.0, closing = 0.0;
 #pragma omp parallel if (par)
   {
     const SphereGrainView v = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, true);
     SphereGrainView at_rest = v;  // a frozen grain's walls: as its pairs at rest
     at_rest.update = false;
     at_rest.corrections = false;
-#pragma omp for schedule(static) reduction(max : worst)
+#pragma omp for schedule(static) reduction(max : worst, closing)
     for (std::size_t e = 0; e < ng; ++e) {
       const std::size_t k = list[e];
       const SphereGrainView& g = fz[k] ? at_rest : v;
@@ -108,8 +125,11 @@ double ForceKernel::sphere_gather_active(GrainState& s, const VelocityPredictor&
       force[k] = sum.f;
       torque[k] = sum.tq;
       worst = std::max(worst, sphere_wall_forces(g, k));
+      // A frozen grain is at rest: its walls close at zero speed.
+      if (track && !fz[k]) walls_closing_speed(v.wall, v.nw, v.pos[k], v.vel[k], v.radius[k], closing);
     }
   }
+  closing_ = std::max(closing_, closing);
   return worst;
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/closing_speed.hpp"
 #include "core/contact_law.hpp"
 #include "core/engine_detail.hpp"
 #include "core/force_kernel.hpp"
@@ -116,25 +117,15 @@ double Engine::fastest_closing() const {
       // verdict does not depend on when the list was built (a restored engine
       // builds its own).
       if (!(dist < r[i] + r[j])) continue;
-      const double closing = dist > 0.0 ? -dot(v[j] - v[i], d) / dist : norm(v[j] - v[i]);
-      fastest = std::max(fastest, closing + spin(i) + spin(j));
+      fastest = std::max(fastest, pair_closing_speed(d, dist, v[j] - v[i]) + spin(i) + spin(j));
     }
     // Walls: the normal speed towards the wall of each grain whose bounding sphere touches it.
     for (const Wall& wall : scene_.walls) {
 #pragma omp for schedule(static) nowait
       for (std::size_t e = 0; e < nm; ++e) {
         const std::size_t k = moving != nullptr ? moving[e] : e;
-        double gap = 0, towards = 0;
-        if (wall.kind == Wall::Kind::Plane) {
-          gap = dot(x[k] - wall.point, wall.normal) - r[k];
-          towards = -dot(v[k], wall.normal);
-        } else {
-          const double dx = x[k].x - wall.point.x, dy = x[k].y - wall.point.y;
-          const double rho = std::sqrt(dx * dx + dy * dy);
-          gap = wall.radius - rho - r[k];
-          towards = rho > 0.0 ? (v[k].x * dx + v[k].y * dy) / rho : std::hypot(v[k].x, v[k].y);
-        }
-        if (gap < 0.0) fastest = std::max(fastest, towards + spin(k));
+        double towards = 0;
+        if (wall_closing_speed(wall, x[k], v[k], r[k], towards)) fastest = std::max(fastest, towards + spin(k));
       }
     }
   }
@@ -143,7 +134,20 @@ double Engine::fastest_closing() const {
 
 double Engine::next_dt(double dt) {
   const AdaptiveStep& a = scene_.integration.adaptive;
-  if (!(fastest_closing() <= a.quiet_speed)) return dt_base_;
+  // The force passes record the fastest closing speed on the way (sphere
+  // scenes, no contact event this step): the same maximum as the scan.
+  double fastest = 0.0;
+  if (audit_closing_) {
+    fastest = fastest_closing();
+    if (kernel_->closing_known()) {
+      ++closing_audit_.recorded;
+      closing_audit_.largest = std::max(closing_audit_.largest, fastest);
+      if (!(kernel_->fastest_closing() == fastest)) ++closing_audit_.differed;
+    }
+  } else {
+    fastest = kernel_->closing_known() ? kernel_->fastest_closing() : fastest_closing();
+  }
+  if (!(fastest <= a.quiet_speed)) return dt_base_;
   if (step_ % a.level_steps != 0) return dt;
   return std::max(dt_base_, std::min(dt * a.growth, a.limit_fraction * adaptive_limit()));
 }
@@ -353,6 +357,7 @@ void Engine::step(std::int64_t nsteps) {
     return d2;
   };
 
+  kern.track_closing(adaptive);
   double disp2 = drift_pass();
   for (std::int64_t it = 0; it < nsteps; ++it) {
     kern.update_neighbours(s, false, disp2);

@@ -121,6 +121,18 @@ class Engine {
   std::size_t frozen_count() const;
   /// True when grain storage index k is frozen by the active set.
   bool frozen(std::size_t k) const { return k < activity_.size() && activity_[k] == kFrozen; }
+  /// What Engine::step's adaptive collision test saw while audited (tests).
+  struct ClosingAudit {
+    std::int64_t recorded = 0;  ///< steps whose force passes recorded the fastest closing speed
+    std::int64_t differed = 0;  ///< of those, steps where it differed from the scan over every pair and wall
+    double largest = 0.0;       ///< the largest scanned speed of those steps [m/s]
+  };
+  /// With `on`, each adaptive step decides by the scan over every pair and
+  /// wall and compares it with the value the force passes recorded (the
+  /// default decides by that value where there is one).
+  void audit_closing(bool on) { audit_closing_ = on; }
+  /// The counts since the audit was turned on (see ClosingAudit).
+  ClosingAudit closing_audit() const { return closing_audit_; }
   /// Contacts whose narrow phase failed since the last call (sorted by ids,
   /// each once; at most 64 are kept), and forget them.
   std::vector<ContactFailure> take_narrow_phase_failures();
@@ -172,6 +184,8 @@ class Engine {
   double last_energy_ = 0;
   double last_active_ = 0;
   bool have_last_energy_ = false;
+  bool audit_closing_ = false;        ///< see audit_closing()
+  ClosingAudit closing_audit_;        ///< see closing_audit()
 };
 
 }  // namespace jamlab::core

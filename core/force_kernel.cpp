@@ -139,6 +139,9 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
   // tests/validation/determinism_test.cpp compares the two paths bit for bit.
   double worst = 0.0;
   const bool active = active_set() && update;
+  const bool track = track_closing_ && !any_shaped_;
+  closing_known_ = false;
+  closing_ = 0.0;
   if (any_shaped_) {
     // The shaped passes; with the active set they walk the lists of what
     // moves (they read the lists themselves).
@@ -152,14 +155,22 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
     // scatter's sums, bit for bit), over the lists of what moves.
     refresh_active_lists(n);
     std::int64_t touching = 0;
-    const double pair_worst = sphere_pairs_active(s, pred, dt, par, touching);
+    const double pair_worst = sphere_pairs_active(s, pred, dt, par, track, touching);
     const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(live_pairs_.size());
-    worst = std::max(pair_worst, sphere_gather_active(s, pred, dt, par, sparse));
+    worst = std::max(pair_worst, sphere_gather_active(s, pred, dt, par, track, sparse));
     note_rest_sums();
   } else if (!par || omp_get_max_threads() == 1) {
-    worst = sphere_scatter(s, pred, dt, update);
+    worst = sphere_scatter(s, pred, dt, update, track);
   } else {
-    worst = sphere_passes(s, pred, dt, update, par);
+    worst = sphere_passes(s, pred, dt, update, par, track);
+  }
+  if (track) {
+    // A contact event changes velocities after the evaluation: the speed
+    // recorded is then not the state's, and the engine scans instead.
+    bool events = false;
+    for (const auto* lists : {&pair_impulses_, &wall_impulses_})
+      for (const auto& list : *lists) events = events || !list.empty();
+    closing_known_ = !events;
   }
   // A pure evaluation rewrites the flags of settled pairs: they settle again.
   if (active_set() && !update) active_stale_ = true;

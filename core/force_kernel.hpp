@@ -283,6 +283,16 @@ class ForceKernel {
   };
   /// See WorstContact.
   WorstContact worst_contact(std::size_t n) const;
+  /// Have each compute() of a sphere scene record the fastest closing speed
+  /// (closing_speed.hpp) over the pairs and walls it evaluates: the adaptive
+  /// step's collision test, read by Engine::next_dt in place of a pass of
+  /// its own over every pair.
+  void track_closing(bool on) { track_closing_ = on; }
+  /// True when the last compute() recorded that speed and no contact event
+  /// has changed a velocity since: every sphere path, never the shaped one.
+  bool closing_known() const { return closing_known_; }
+  /// The fastest closing speed of the last compute() [m/s] (when closing_known()).
+  double fastest_closing() const { return closing_; }
   /// Verlet rebuilds so far.
   std::int64_t builds() const { return builds_; }
   /// True when some grain is non-spherical (the narrow phase is in use).
@@ -357,12 +367,15 @@ class ForceKernel {
   void clear_impulses(bool par);
   /// Spheres on one thread: body forces, then each pair added to its grains
   /// as it is evaluated (ascending pair index, the gather's order), then the walls.
-  double sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update);
+  /// With `track`, each of these four passes raises closing_ by the
+  /// closing speeds of what it evaluates (pairs of a moving grain, moving
+  /// grains' walls).
+  double sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool track);
   /// Spheres on any thread count: pass 1, every pair into its own slots,
   /// then pass 2, each grain sums body force, its pairs in ascending pair
   /// index (open ones skipped while fewer than 40 % of the pairs touch) and
   /// its walls; both passes in one parallel region.
-  double sphere_passes(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par);
+  double sphere_passes(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par, bool track);
   /// Pass 1 with non-spherical grains: narrow phase for pairs with a shaped member, the sphere kernel otherwise.
   double shaped_pairs(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
                       std::int64_t& touching);
@@ -370,11 +383,12 @@ class ForceKernel {
   double shaped_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par);
   /// The active set's pass 1 for spheres: the evaluated pairs only, a pair
   /// of two frozen grains at rest (no spring update, no events) and marked kSettled.
-  double sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
+  double sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool track,
                              std::int64_t& touching);
   /// The active set's pass 2 for spheres: the gathered grains only, a frozen
   /// one's walls at rest.
-  double sphere_gather_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool sparse);
+  double sphere_gather_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool track,
+                              bool sparse);
   SpherePairView sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
                                   bool update);
   SphereGrainView sphere_grain_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
@@ -389,6 +403,9 @@ class ForceKernel {
   double lx_ = 0, ly_ = 0;
   std::int64_t builds_ = 0;
   double max_overlap_fraction_ = 0;
+  bool track_closing_ = false;  ///< see track_closing()
+  bool closing_known_ = false;  ///< see closing_known()
+  double closing_ = 0.0;        ///< see fastest_closing()
   double rmin_ = 1.0;
   std::vector<double> wall_damping_;  ///< C_n per grain for wall contacts (m* = m)
   // Non-spherical grains.
@@ -421,6 +438,7 @@ class ForceKernel {
     double pair_worst = 0;
     double grain_worst = 0;
     std::int64_t touching = 0;
+    double closing = 0;
   };
   std::vector<ThreadPartial> thread_partials_;
   bool active_stale_ = true;

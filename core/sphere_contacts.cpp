@@ -122,7 +122,8 @@ void ForceKernel::apply_impulses(GrainState& s, const double* im) const {
       }
 }
 
-double ForceKernel::sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update) {
+double ForceKernel::sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update,
+                                   bool track) {
   const std::size_t n = s.size(), np = pairs.size();
   const Vec3* const ve = pred.v_eval;
   const Vec3* const we = pred.w_eval;
@@ -136,16 +137,25 @@ double ForceKernel::sphere_scatter(GrainState& s, const VelocityPredictor& pred,
     torque[k] = g.tq;
   }
   const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
-  for (std::size_t p = 0; p < np; ++p) {
-    double delta = 0.0;
-    if (!sphere_pair<true>(v, p, delta)) continue;
-    worst = std::max(worst, delta);
-  }
+  double closing = 0.0;
+  auto pair_pass = [&](auto with_closing) {
+    for (std::size_t p = 0; p < np; ++p) {
+      double delta = 0.0;
+      if (!sphere_pair<true, decltype(with_closing)::value>(v, p, delta, closing)) continue;
+      worst = std::max(worst, delta);
+    }
+  };
+  if (track) pair_pass(std::true_type{});
+  else pair_pass(std::false_type{});
   for (std::size_t k = 0; k < n; ++k) worst = std::max(worst, sphere_wall_forces(gv, k));
+  if (track)
+    for (std::size_t k = 0; k < n; ++k) walls_closing_speed(gv.wall, gv.nw, gv.pos[k], gv.vel[k], gv.radius[k], closing);
+  closing_ = closing;
   return worst;
 }
 
-double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par) {
+double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par,
+                                  bool track) {
   const std::size_t np = pairs.size(), n = s.size();
   const Vec3* const ve = pred.v_eval;
   const Vec3* const we = pred.w_eval;
@@ -165,14 +175,24 @@ double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, 
     const int t = omp_get_thread_num();
     if (t == 0) team = omp_get_num_threads();
     const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, update);
-    double worst = 0.0;
+    double worst = 0.0, closing = 0.0;
     std::int64_t touching = 0;
+    if (track) {
 #pragma omp for schedule(static) nowait
-    for (std::size_t p = 0; p < np; ++p) {
-      double delta = 0.0;
-      if (!sphere_pair<false>(v, p, delta)) continue;
-      ++touching;
-      worst = std::max(worst, delta);
+      for (std::size_t p = 0; p < np; ++p) {
+        double delta = 0.0;
+        if (!sphere_pair<false, true>(v, p, delta, closing)) continue;
+        ++touching;
+        worst = std::max(worst, delta);
+      }
+    } else {
+#pragma omp for schedule(static) nowait
+      for (std::size_t p = 0; p < np; ++p) {
+        double delta = 0.0;
+        if (!sphere_pair<false>(v, p, delta)) continue;
+        ++touching;
+        worst = std::max(worst, delta);
+      }
     }
     part[t].pair_worst = worst;
     part[t].touching = touching;
@@ -193,11 +213,17 @@ double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, 
       force[k] = sum.f;
       torque[k] = sum.tq;
       grain_worst = std::max(grain_worst, sphere_wall_forces(g, k));
+      if (track) walls_closing_speed(g.wall, g.nw, g.pos[k], g.vel[k], g.radius[k], closing);
     }
     part[t].grain_worst = grain_worst;
+    part[t].closing = closing;
   }
-  double worst = 0.0;
-  for (int u = 0; u < team; ++u) worst = std::max({worst, part[u].pair_worst, part[u].grain_worst});
+  double worst = 0.0, closing = 0.0;
+  for (int u = 0; u < team; ++u) {
+    worst = std::max({worst, part[u].pair_worst, part[u].grain_worst});
+    closing = std::max(closing, part[u].closing);  // maxima: exact in any order
+  }
+  closing_ = closing;
   return worst;
 }
 

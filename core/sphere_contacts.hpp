@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/closing_speed.hpp"
 #include "core/contact_law.hpp"
 #include "core/force_kernel.hpp"
 
@@ -31,8 +32,12 @@ inline void push_impulse(std::vector<std::vector<ContactImpulse>>& lists, std::s
 /// to its grains' running sums right away instead of its moment being
 /// stored for the per-grain gather: each grain then receives its pairs in
 /// ascending pair index, the gather's order, with the gather's arithmetic.
-template <bool kScatter>
-[[gnu::always_inline]] inline bool sphere_pair(const SpherePairView& v, std::size_t p, double& delta_out) {
+/// With kClosing, the pair's closing speed at the half-step velocities
+/// (pair_closing_speed, when |d| < r_a + r_b as the engine's scan decides
+/// it) raises `closing`.
+template <bool kScatter, bool kClosing>
+[[gnu::always_inline]] inline bool sphere_pair(const SpherePairView& v, std::size_t p, double& delta_out,
+                                               double& closing) {
   const std::uint32_t a = v.i[p], b = v.j[p];
   const Vec3 d = minimum_image(v.pos[b] - v.pos[a], v.lx, v.ly);
   const double ra = v.radius[a], rb = v.radius[b];
@@ -41,6 +46,12 @@ template <bool kScatter>
   const std::uint8_t flags = v.flags[p];
   const bool was_touching = flags & kTouching;
   if (dist2 >= sum * sum) {
+    // The scan's test is sqrt(dist2) < sum, which can hold within a few
+    // rounding errors of dist2 = sum²: decide those pairs its way.
+    if (kClosing && dist2 < (1.0 + 1e-12) * (sum * sum)) {
+      const double dist = std::sqrt(dist2);
+      if (dist < sum) closing = std::max(closing, pair_closing_speed(d, dist, v.vel[b] - v.vel[a]));
+    }
     // Open contact: reset its history once, then leave the slot untouched.
     // (An open contact has no history even in a pure evaluation.)
     if (flags) {
@@ -62,6 +73,7 @@ template <bool kScatter>
     return false;
   }
   const double dist = std::sqrt(dist2);
+  if (kClosing && dist < sum) closing = std::max(closing, pair_closing_speed(d, dist, v.vel[b] - v.vel[a]));
   const Vec3 nrm = d * (1.0 / dist);
   const double delta = sum - dist;
   // Lever arms from each centre to the contact point, half the overlap in.
@@ -92,6 +104,13 @@ template <bool kScatter>
   v.flags[p] = static_cast<std::uint8_t>(kTouching | (cf.sliding ? kSliding : 0));
   delta_out = delta;
   return true;
+}
+
+/// sphere_pair without the closing speed.
+template <bool kScatter>
+[[gnu::always_inline]] inline bool sphere_pair(const SpherePairView& v, std::size_t p, double& delta_out) {
+  double unused = 0.0;
+  return sphere_pair<kScatter, false>(v, p, delta_out, unused);
 }
 
 /// Gravity less buoyancy on grain k (any shape).

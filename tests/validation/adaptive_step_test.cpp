@@ -3,7 +3,8 @@
 /// adaptive time step"): it grows in quiet phases up to its ceiling, returns
 /// to the base step at once when a grain moves fast, keeps the restitution at
 /// every step it can choose, stays stable at its ceiling, and restarts and
-/// runs on two threads bit for bit.
+/// runs on two threads bit for bit; the force passes' record of the fastest
+/// closing speed equals the engine's scan over every pair and wall.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -226,6 +227,65 @@ TEST(AdaptiveStep, StableAtItsCeilingInAStackedBlock) {
   over.integration.force_dt = true;
   Engine bad(over, g);
   EXPECT_THROW(bad.step(20000), core::Error);
+}
+
+// The collision test's speed, recorded by the force passes, against the
+// engine's own scan over every pair and wall (Engine::audit_closing) on
+// every step of a run: a grain landing on a layer, on one thread (the
+// scatter), two (the passes) and with the active set; equal on each step,
+// so the audited run, which decides by the scan, has the same bits.
+void expect_recorded_closing_is_the_scan(const Scene& sc, const std::vector<GrainSpec>& grains, int steps) {
+  Engine audited(sc, grains), plain(sc, grains);
+  audited.audit_closing(true);
+  audited.step(steps);
+  plain.step(steps);
+  const Engine::ClosingAudit a = audited.closing_audit();
+  EXPECT_EQ(a.differed, 0);
+  // Every step but those with a contact event (the landing's first
+  // steps, its bounces) is recorded, and some were fast.
+  EXPECT_GT(a.recorded, steps * 9 / 10);
+  EXPECT_GT(a.largest, sc.integration.adaptive.quiet_speed);
+  expect_same_bits(audited.checkpoint(), plain.checkpoint());
+}
+
+TEST(AdaptiveStep, RecordedClosingSpeedIsTheScanOnEveryPath) {
+  const auto grains = layer_and_dropped_grain(4, 0.002);
+  for (const int threads : {1, 2})
+    for (const bool active : {false, true}) {
+      SCOPED_TRACE(std::to_string(threads) + " thread(s), active set " + (active ? "on" : "off"));
+      Scene sc = adaptive_scene(threads, 4);
+      sc.integration.active_set.enabled = active;
+      expect_recorded_closing_is_the_scan(sc, grains, 9000);
+    }
+}
+
+TEST(AdaptiveStep, RecordedClosingSpeedCountsTheWalls) {
+  // A grain pressed into a cylinder wall at 3 quiet speeds and another
+  // resting on the floor, no pair touching: the fastest closing is a wall's.
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(std::to_string(threads) + " thread(s)");
+    Scene sc;
+    sc.law.kn = kStiffness;
+    sc.law.friction = 0.5;
+    sc.walls = {Wall::floor(0.0), Wall::cylinder(4.0 * kRadius)};
+    sc.threads = threads;
+    sc.parallel_min_grains = 1;
+    sc.integration.adaptive.enabled = true;
+    sc.integration.adaptive.level_steps = 50;
+    GrainSpec pressed, resting;
+    pressed.position = {3.0 * kRadius + 1e-7, 0.0, kRadius - rest_overlap()};
+    pressed.velocity = {3.0 * sc.integration.adaptive.quiet_speed, 0.0, 0.0};
+    resting.position = {-1.5 * kRadius, 0.0, kRadius - rest_overlap()};
+    Engine audited(sc, {pressed, resting}), plain(sc, {pressed, resting});
+    audited.audit_closing(true);
+    audited.step(4000);
+    plain.step(4000);
+    const Engine::ClosingAudit a = audited.closing_audit();
+    EXPECT_EQ(a.differed, 0);
+    EXPECT_GT(a.recorded, 3000);
+    EXPECT_GT(a.largest, 2.0 * sc.integration.adaptive.quiet_speed);
+    expect_same_bits(audited.checkpoint(), plain.checkpoint());
+  }
 }
 
 }  // namespace jamlab::validation
