@@ -45,91 +45,97 @@ void ForceKernel::note_rest_sums() {
   }
 }
 
-double ForceKernel::sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
-                                        bool track, std::int64_t& touching_out) {
-  const std::size_t nl = live_pairs_.size();
+double ForceKernel::sphere_passes_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
+                                         bool track) {
+  const std::size_t nl = live_pairs_.size(), ng = gathered_.size();
   const std::uint32_t* const live = live_pairs_.data();
-  const std::uint8_t* const fz = frozen.data();
-  double worst = 0.0;
-  std::int64_t touching = 0;
-  bool settled = false;
-  double closing = 0.0;
-#pragma omp parallel if (par)
-  {
-    const SpherePairView v = sphere_pair_view(s, pred.v_eval, pred.w_eval, pred.im, dt, true);
-    // Two frozen grains: zero velocities, so no increment and no event; no
-    // update either, so the evaluation is a function of positions and
-    // springs alone and repeats bit for bit (the skip is exact).
-    SpherePairView at_rest = v;
-    at_rest.update = false;
-    at_rest.corrections = false;
-    // One pair; a pair of two frozen grains closes at zero speed, so it is
-    // left out of the closing speed as the engine's scan leaves it out.
-    auto one = [&](std::size_t p, auto with_closing, double& delta, double& c, bool& settled_here) {
-      const bool rest = fz[v.i[p]] && fz[v.j[p]];
-      const bool touches = rest ? sphere_pair<false>(at_rest, p, delta)
-                                : sphere_pair<false, decltype(with_closing)::value>(v, p, delta, c);
-      if (rest) {
-        v.flags[p] |= kSettled;
-        settled_here = true;
-      }
-      return touches;
-    };
-    if (track) {
-#pragma omp for schedule(static) reduction(max : worst, closing) reduction(+ : touching) reduction(|| : settled)
-      for (std::size_t e = 0; e < nl; ++e) {
-        double delta = 0.0;
-        if (!one(live[e], std::true_type{}, delta, closing, settled)) continue;
-        ++touching;
-        worst = std::max(worst, delta);
-      }
-    } else {
-#pragma omp for schedule(static) reduction(max : worst) reduction(+ : touching) reduction(|| : settled)
-      for (std::size_t e = 0; e < nl; ++e) {
-        double delta = 0.0, unused = 0.0;
-        if (!one(live[e], std::false_type{}, delta, unused, settled)) continue;
-        ++touching;
-        worst = std::max(worst, delta);
-      }
-    }
-  }
-  closing_ = std::max(closing_, closing);
-  if (settled) active_stale_ = true;  // the settled pairs leave the lists
-  touching_out = touching;
-  return worst;
-}
-
-double ForceKernel::sphere_gather_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par,
-                                         bool track, bool sparse) {
-  const std::size_t ng = gathered_.size();
   const std::uint32_t* const list = gathered_.data();
   const std::uint8_t* const fz = frozen.data();
   const Vec3* const ve = pred.v_eval;
   const Vec3* const we = pred.w_eval;
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
-  double worst = 0.0, closing = 0.0;
+  const int nt = par ? omp_get_max_threads() : 1;
+  if (thread_partials_.size() < static_cast<std::size_t>(nt)) thread_partials_.resize(static_cast<std::size_t>(nt));
+  ThreadPartial* const part = thread_partials_.data();
+  int team = 1;
+  // One parallel region for both passes, as in sphere_passes: per-thread
+  // maxima, counts and flags, exact in any order of combination.
 #pragma omp parallel if (par)
   {
-    const SphereGrainView v = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, true);
-    SphereGrainView at_rest = v;  // a frozen grain's walls: as its pairs at rest
+    const int t = omp_get_thread_num();
+    if (t == 0) team = omp_get_num_threads();
+    const SpherePairView v = sphere_pair_view(s, ve, we, pred.im, dt, true);
+    // Two frozen grains: zero velocities, so no increment and no event; no
+    // update either, so the evaluation is a function of positions and
+    // springs alone and repeats bit for bit (the skip is exact).
+    SpherePairView at_rest = v;
     at_rest.update = false;
     at_rest.corrections = false;
-#pragma omp for schedule(static) reduction(max : worst, closing)
+    double worst = 0.0, closing = 0.0;
+    std::int64_t touching = 0;
+    bool settled = false;
+    // One pair; a pair of two frozen grains closes at zero speed, so it is
+    // left out of the closing speed as the engine's scan leaves it out.
+    auto one = [&](std::size_t p, auto with_closing) {
+      const bool rest = fz[v.i[p]] && fz[v.j[p]];
+      double delta = 0.0;
+      const bool touches = rest ? sphere_pair<false>(at_rest, p, delta)
+                                : sphere_pair<false, decltype(with_closing)::value>(v, p, delta, closing);
+      if (rest) {
+        v.flags[p] |= kSettled;
+        settled = true;
+      }
+      if (!touches) return;
+      ++touching;
+      worst = std::max(worst, delta);
+    };
+    if (track) {
+#pragma omp for schedule(static) nowait
+      for (std::size_t e = 0; e < nl; ++e) one(live[e], std::true_type{});
+    } else {
+#pragma omp for schedule(static) nowait
+      for (std::size_t e = 0; e < nl; ++e) one(live[e], std::false_type{});
+    }
+    part[t].pair_worst = worst;
+    part[t].touching = touching;
+    part[t].settled = settled;
+    // Every pair's slots are written before any grain sums them.
+#pragma omp barrier
+    std::int64_t all_touching = 0;
+    for (int u = 0; u < omp_get_num_threads(); ++u) all_touching += part[u].touching;
+    // Fewer than 40% of the evaluated pairs touching: skip open pairs in the gather.
+    const bool sparse = 10 * all_touching < 4 * static_cast<std::int64_t>(nl);
+    const SphereGrainView g = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, true);
+    SphereGrainView g_rest = g;  // a frozen grain's walls: as its pairs at rest
+    g_rest.update = false;
+    g_rest.corrections = false;
+    double grain_worst = 0.0;
+#pragma omp for schedule(static) nowait
     for (std::size_t e = 0; e < ng; ++e) {
       const std::size_t k = list[e];
-      const SphereGrainView& g = fz[k] ? at_rest : v;
-      GrainSum sum = sphere_body_forces(g, k, ve[k], we[k]);
-      sum = sparse ? sphere_pair_sums<true>(pairs, k, g.radius[k], sum)
-                   : sphere_pair_sums<false>(pairs, k, g.radius[k], sum);
+      const SphereGrainView& gk = fz[k] ? g_rest : g;
+      GrainSum sum = sphere_body_forces(gk, k, ve[k], we[k]);
+      sum = sparse ? sphere_pair_sums<true>(pairs, k, gk.radius[k], sum)
+                   : sphere_pair_sums<false>(pairs, k, gk.radius[k], sum);
       force[k] = sum.f;
       torque[k] = sum.tq;
-      worst = std::max(worst, sphere_wall_forces(g, k));
+      grain_worst = std::max(grain_worst, sphere_wall_forces(gk, k));
       // A frozen grain is at rest: its walls close at zero speed.
-      if (track && !fz[k]) walls_closing_speed(v.wall, v.nw, v.pos[k], v.vel[k], v.radius[k], closing);
+      if (track && !fz[k]) walls_closing_speed(g.wall, g.nw, g.pos[k], g.vel[k], g.radius[k], closing);
     }
+    part[t].grain_worst = grain_worst;
+    part[t].closing = closing;
   }
-  closing_ = std::max(closing_, closing);
+  double worst = 0.0, closing = 0.0;
+  bool settled = false;
+  for (int u = 0; u < team; ++u) {
+    worst = std::max({worst, part[u].pair_worst, part[u].grain_worst});
+    closing = std::max(closing, part[u].closing);
+    settled = settled || part[u].settled;
+  }
+  closing_ = closing;
+  if (settled) active_stale_ = true;  // the settled pairs leave the lists
   return worst;
 }
 

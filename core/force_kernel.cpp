@@ -154,10 +154,7 @@ void ForceKernel::compute(GrainState& s, const VelocityPredictor& pred_in, doubl
     // A step with the active set: the gather path on any thread count (the
     // scatter's sums, bit for bit), over the lists of what moves.
     refresh_active_lists(n);
-    std::int64_t touching = 0;
-    const double pair_worst = sphere_pairs_active(s, pred, dt, par, track, touching);
-    const bool sparse = 10 * touching < 4 * static_cast<std::int64_t>(live_pairs_.size());
-    worst = std::max(pair_worst, sphere_gather_active(s, pred, dt, par, track, sparse));
+    worst = sphere_passes_active(s, pred, dt, par, track);
     note_rest_sums();
   } else if (!par || omp_get_max_threads() == 1) {
     worst = sphere_scatter(s, pred, dt, update, track);

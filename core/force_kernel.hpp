@@ -381,14 +381,11 @@ class ForceKernel {
                       std::int64_t& touching);
   /// Pass 2 with non-spherical grains: body force and drag, touching pairs, walls.
   double shaped_gather(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool par);
-  /// The active set's pass 1 for spheres: the evaluated pairs only, a pair
-  /// of two frozen grains at rest (no spring update, no events) and marked kSettled.
-  double sphere_pairs_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool track,
-                             std::int64_t& touching);
-  /// The active set's pass 2 for spheres: the gathered grains only, a frozen
-  /// one's walls at rest.
-  double sphere_gather_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool track,
-                              bool sparse);
+  /// The active set's passes for spheres, in one parallel region: pass 1
+  /// over the evaluated pairs only, a pair of two frozen grains at rest (no
+  /// spring update, no events) and marked kSettled; pass 2 over the gathered
+  /// grains only, a frozen one's walls at rest.
+  double sphere_passes_active(GrainState& s, const VelocityPredictor& pred, double dt, bool par, bool track);
   SpherePairView sphere_pair_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
                                   bool update);
   SphereGrainView sphere_grain_view(GrainState& s, const Vec3* ve, const Vec3* we, const double* im, double dt,
@@ -433,12 +430,13 @@ class ForceKernel {
   /// pairs, so its stored force is a function of the state alone (not of
   /// which pairs the neighbour list happens to hold).
   std::vector<std::uint8_t> rest_summed_;
-  /// One thread's results in sphere_passes, on its own cache line.
+  /// One thread's results in sphere_passes and sphere_passes_active, on its own cache line.
   struct alignas(64) ThreadPartial {
     double pair_worst = 0;
     double grain_worst = 0;
     std::int64_t touching = 0;
     double closing = 0;
+    bool settled = false;
   };
   std::vector<ThreadPartial> thread_partials_;
   bool active_stale_ = true;

@@ -201,7 +201,7 @@ double ForceKernel::shaped_pairs(GrainState& s, const VelocityPredictor& pred, d
   // the analytic kernel and write their torques per member like the shaped pairs do.
   // With the active set (a step's evaluation only) the pass visits the live
   // pairs, and a pair of two frozen grains is evaluated at rest, as
-  // sphere_pairs_active does: no spring or warm-start update, so it repeats
+  // sphere_passes_active does: no spring or warm-start update, so it repeats
   // bit for bit and is marked kSettled.
   const bool active = active_set() && update;
   const std::size_t np = active ? live_pairs_.size() : pairs.size();
