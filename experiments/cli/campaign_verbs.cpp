@@ -112,8 +112,8 @@ ledger::Ledger prepare_into(const std::string& dir, const Setup& s, ledger::Prep
   return led;
 }
 
-int verb_run(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
-  Config c = load_config(config_path);
+/// `jamlab run` of a parsed config into a new ledger at `dir`.
+int run_config(Config c, const std::string& dir, int threads, bool quiet) {
   if (threads > 0) c.threads = threads;
   if (fs::exists(dir) && !fs::is_directory(dir))
     throw Failure{kBadInput, "--ledger " + dir + " is a file, not a ledger folder (a ledger is a folder jamlab creates)"};
@@ -144,6 +144,10 @@ int verb_run(const std::string& config_path, const std::string& dir, int threads
     return prepare_into(dir, s, journal, quiet);
   }();
   return campaign_loop(led, s, quiet);
+}
+
+int verb_run(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
+  return run_config(load_config(config_path), dir, threads, quiet);
 }
 
 int verb_resume(const std::string& dir, int threads, bool quiet) {
@@ -268,8 +272,8 @@ void add_campaign_verbs(CLI::App& app, const Globals& g, Action& chosen) {
   });
 }
 
-int run_new_ledger(const std::string& config_path, const std::string& dir, int threads, bool quiet) {
-  return verb_run(config_path, dir, threads, quiet);
+int run_planned_task(const std::string& planned_config, const std::string& dir, int threads, bool quiet) {
+  return run_config(parse_stored_config(planned_config), dir, threads, quiet);
 }
 
 int resume_ledger(const std::string& dir, int threads, bool quiet) { return verb_resume(dir, threads, quiet); }

@@ -95,9 +95,9 @@ int verb_task(const std::string& dir, const std::string& key, int threads, bool 
   spdlog::info("task {} (index {}), attempt {}", t.id, t.index, st.attempts);
   std::error_code ec;
   const bool started = (fs::exists(led, ec) && !fs::is_empty(led, ec)) || ledger::preparation_exists(led);
-  const std::string config = (sw::task_folder(dir, t.id) / "config.json").string();
   const int code = run_guarded([&] {
-    return started ? resume_ledger(led.string(), threads, quiet) : run_new_ledger(config, led.string(), threads, quiet);
+    return started ? resume_ledger(led.string(), threads, quiet)
+                   : run_planned_task(t.config, led.string(), threads, quiet);
   });
   st.state = code == kOk ? "done" : "failed";
   st.exit_code = code;

@@ -48,8 +48,12 @@ void add_relax_verb(CLI::App& app, const Globals& g, Action& chosen);
 
 /// sweep plan|task|run|status|slurm: sweeps of many campaigns (experiments/sweep/).
 void add_sweep_verbs(CLI::App& app, const Globals& g, Action& chosen);
-/// `jamlab run CONFIG --ledger DIR`, for `sweep task`.
-int run_new_ledger(const std::string& config_path, const std::string& dir, int threads, bool quiet);
+/// `jamlab run` of a sweep task's planned config (its resolved JSON) into a
+/// new ledger at `dir`, for `sweep task`. The config is read as a ledger's
+/// stored config is (parse_stored_config): a key added to jamlab after the
+/// plan takes the value that reproduces the code that planned it, as it
+/// does for the plan's tasks that had started and resume.
+int run_planned_task(const std::string& planned_config, const std::string& dir, int threads, bool quiet);
 /// `jamlab resume DIR`, for `sweep task`.
 int resume_ledger(const std::string& dir, int threads, bool quiet);
 

@@ -332,7 +332,9 @@ std::vector<Task> read_plan(const fs::path& dir) {
       t.seed = x.at("seed").get<std::uint64_t>();
       t.values = x.at("values");
       t.config_hash = x.at("config_hash").get<std::string>();
-      t.config = to_json(parse_config(x.at("config").dump()));
+      // As a ledger's stored config: a key jamlab gained after the plan was
+      // written reads as the code that wrote it ran, for every task alike.
+      t.config = to_json(parse_stored_config(x.at("config").dump()));
       tasks.push_back(std::move(t));
     }
   } catch (const std::exception& e) {

@@ -165,6 +165,44 @@ TEST(Sweep, RunWithTwoJobsWritesEveryLedgerAndARerunSkipsThem) {
   EXPECT_NE(skip.out.find("complete; skipped"), std::string::npos) << skip.describe();
 }
 
+TEST(Sweep, ATaskPlannedBeforeAKeyExistedRunsAsTheCodeThatPlannedItDid) {
+  // A plan written before `integration.adaptive` existed (the key taken out
+  // of its stored config) runs its unstarted task as a stored ledger of that
+  // age resumes: full dynamics, not today's default (on for spheres).
+  TempDir tmp("sweep-old-plan");
+  json spec = tiny_spec();
+  spec["protocols"].erase("smooth");
+  spec["seeds"] = {1};
+  spec["grid"] = {{"campaign.removals", {1}}};
+  ASSERT_EQ(plan(spec, tmp / "s", tmp).code, 0);
+  json p = sweep_json(tmp / "s");
+  ASSERT_EQ(p["tasks"].size(), 1u);
+  ASSERT_TRUE(p["tasks"][0]["config"]["integration"]["adaptive"]["enabled"].get<bool>());
+  p["tasks"][0]["config"]["integration"]["adaptive"].erase("enabled");
+  write_text(tmp / "s" / "sweep.json", p.dump(1));
+  const std::string id = p["tasks"][0]["id"];
+  const fs::path task_config = tmp / "s" / "tasks" / id / "config.json";
+  json old = json::parse(read_text(task_config));
+  old["integration"]["adaptive"].erase("enabled");
+  write_text(task_config, old.dump(1));
+  const auto r = run_jamlab({"sweep", "task", (tmp / "s").string(), id, "-q"}, tmp.path(), 240);
+  ASSERT_TRUE(r.exited && r.code == 0) << r.describe();
+  const auto led = tmp / "s" / "tasks" / id / "ledger";
+  const auto in = run_jamlab({"inspect", led.string(), "--json"}, tmp.path());
+  ASSERT_EQ(in.code, 0) << in.describe();
+  const json stored = json::parse(in.out)["config"];
+  EXPECT_FALSE(stored["integration"]["adaptive"]["enabled"].get<bool>());
+  // The independent run: `jamlab run` of the task's config with the key set
+  // off by hand writes the same steps.
+  json cfg = json::parse(read_text(task_config));
+  cfg["integration"]["adaptive"]["enabled"] = false;
+  write_text(tmp / "off.json", cfg.dump(1));
+  const auto ref = run_jamlab({"run", (tmp / "off.json").string(), "--ledger", (tmp / "ref").string(), "-q"},
+                              tmp.path());
+  ASSERT_EQ(ref.code, 0) << ref.describe();
+  EXPECT_EQ(table_difference(read_table(tmp / "ref"), read_table(led)), "");
+}
+
 TEST(Sweep, AKilledTaskIsReportedAndResumesBitExactly) {
   TempDir tmp("sweep-kill");
   json base = tiny_config(70, 5, 11);
