@@ -55,9 +55,7 @@ double ForceKernel::sphere_passes_active(GrainState& s, const VelocityPredictor&
   const Vec3* const we = pred.w_eval;
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
-  const int nt = par ? omp_get_max_threads() : 1;
-  if (thread_partials_.size() < static_cast<std::size_t>(nt)) thread_partials_.resize(static_cast<std::size_t>(nt));
-  ThreadPartial* const part = thread_partials_.data();
+  ThreadPartial* const part = partials(par);
   int team = 1;
   // One parallel region for both passes, as in sphere_passes: per-thread
   // maxima, counts and flags, exact in any order of combination.
@@ -102,10 +100,7 @@ double ForceKernel::sphere_passes_active(GrainState& s, const VelocityPredictor&
     part[t].settled = settled;
     // Every pair's slots are written before any grain sums them.
 #pragma omp barrier
-    std::int64_t all_touching = 0;
-    for (int u = 0; u < omp_get_num_threads(); ++u) all_touching += part[u].touching;
-    // Fewer than 40% of the evaluated pairs touching: skip open pairs in the gather.
-    const bool sparse = 10 * all_touching < 4 * static_cast<std::int64_t>(nl);
+    const bool sparse = sparse_gather(part, nl);
     const SphereGrainView g = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, true);
     SphereGrainView g_rest = g;  // a frozen grain's walls: as its pairs at rest
     g_rest.update = false;

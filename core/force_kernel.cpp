@@ -108,6 +108,18 @@ VelocityPredictor ForceKernel::evaluation_velocities(const VelocityPredictor& pr
   return pred;
 }
 
+bool ForceKernel::sparse_gather(const ThreadPartial* part, std::size_t listed) {
+  std::int64_t touching = 0;
+  for (int u = 0; u < omp_get_num_threads(); ++u) touching += part[u].touching;
+  return 10 * touching < 4 * static_cast<std::int64_t>(listed);
+}
+
+ForceKernel::ThreadPartial* ForceKernel::partials(bool par) {
+  const auto nt = static_cast<std::size_t>(par ? omp_get_max_threads() : 1);
+  if (thread_partials_.size() < nt) thread_partials_.resize(nt);
+  return thread_partials_.data();
+}
+
 void ForceKernel::clear_impulses(bool par) {
   const std::size_t nt = static_cast<std::size_t>(par ? omp_get_max_threads() : 1);
   if (pair_impulses_.size() < nt) {

@@ -439,6 +439,13 @@ class ForceKernel {
     bool settled = false;
   };
   std::vector<ThreadPartial> thread_partials_;
+  /// Inside a pass's parallel region, after the barrier that ends its pair
+  /// loop: true when fewer than 40 % of the `listed` pairs touch (every
+  /// thread's count in `part` summed, exact in any order), so the gather
+  /// skips open pairs.
+  static bool sparse_gather(const ThreadPartial* part, std::size_t listed);
+  /// One ThreadPartial per thread a pass may use (kept between steps).
+  ThreadPartial* partials(bool par);
   bool active_stale_ = true;
   // Scratch, reused between builds (no allocation in steady state).
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;

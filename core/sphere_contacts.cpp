@@ -161,9 +161,7 @@ double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, 
   const Vec3* const we = pred.w_eval;
   Vec3* const force = s.force.data();
   Vec3* const torque = s.torque.data();
-  const int nt = par ? omp_get_max_threads() : 1;
-  if (thread_partials_.size() < static_cast<std::size_t>(nt)) thread_partials_.resize(static_cast<std::size_t>(nt));
-  ThreadPartial* const part = thread_partials_.data();
+  ThreadPartial* const part = partials(par);
   int team = 1;
   // One parallel region for both passes (each region start wakes the
   // threads). Each thread keeps its own maximum and count; maxima and
@@ -198,10 +196,7 @@ double ForceKernel::sphere_passes(GrainState& s, const VelocityPredictor& pred, 
     part[t].touching = touching;
     // Every pair's slots are written before any grain sums them.
 #pragma omp barrier
-    std::int64_t all_touching = 0;
-    for (int u = 0; u < omp_get_num_threads(); ++u) all_touching += part[u].touching;
-    // Fewer than 40% of the listed pairs touching: skip open pairs in the gather.
-    const bool sparse = 10 * all_touching < 4 * static_cast<std::int64_t>(np);
+    const bool sparse = sparse_gather(part, np);
     const SphereGrainView g = sphere_grain_view(s, ve, we, corrections_ ? pred.im : nullptr, dt, update);
     double grain_worst = 0.0;
 #pragma omp for schedule(static) nowait
