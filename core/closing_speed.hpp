@@ -26,16 +26,15 @@ namespace jamlab::core {
 /// untouched, when the bounding sphere is clear of the wall.
 [[gnu::always_inline]] inline bool wall_closing_speed(const Wall& wall, const Vec3& x, const Vec3& v, double r,
                                                       double& towards) {
-  double gap = 0.0;
   if (wall.kind == Wall::Kind::Plane) {
-    gap = dot(x - wall.point, wall.normal) - r;
+    const double gap = dot(x - wall.point, wall.normal) - r;
     if (!(gap < 0.0)) return false;
     towards = -dot(v, wall.normal);
     return true;
   }
   const double dx = x.x - wall.point.x, dy = x.y - wall.point.y;
   const double rho = std::sqrt(dx * dx + dy * dy);
-  gap = wall.radius - rho - r;
+  const double gap = wall.radius - rho - r;
   if (!(gap < 0.0)) return false;
   towards = rho > 0.0 ? (v.x * dx + v.y * dy) / rho : std::hypot(v.x, v.y);
   return true;

@@ -367,7 +367,7 @@ class ForceKernel {
   void clear_impulses(bool par);
   /// Spheres on one thread: body forces, then each pair added to its grains
   /// as it is evaluated (ascending pair index, the gather's order), then the walls.
-  /// With `track`, each of these four passes raises closing_ by the
+  /// With `track`, each of the three sphere passes raises closing_ by the
   /// closing speeds of what it evaluates (pairs of a moving grain, moving
   /// grains' walls).
   double sphere_scatter(GrainState& s, const VelocityPredictor& pred, double dt, bool update, bool track);
